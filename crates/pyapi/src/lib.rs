@@ -1,0 +1,1 @@
+//! Thin pyo3 skin over `stairdog-rl`.

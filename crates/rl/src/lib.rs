@@ -1,0 +1,2 @@
+//! The stair-climbing decision process on top of `stairdog-sim` and `stairdog-terrain`.
+#![warn(missing_docs)]

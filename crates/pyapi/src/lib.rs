@@ -1,1 +1,199 @@
-//! Thin pyo3 skin over `stairdog-rl`.
+//! Thin pyo3 skin over `stairdog_rl::VecEnv`: converts arrays and errors, adds no logic.
+
+use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use stairdog_rl::{EnvError, StepInfo};
+
+fn to_py(e: EnvError) -> PyErr {
+    match e {
+        EnvError::BadLength { .. } | EnvError::NonFiniteAction { .. } | EnvError::Config(_) => PyValueError::new_err(e.to_string()),
+        _ => PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+/// Check that `obj` is a C-contiguous numpy array of `T` with `shape`; a ValueError names what
+/// was expected otherwise.
+fn typed<'py, T: numpy::Element>(obj: &Bound<'py, PyAny>, name: &str, dtype: &str, shape: &[usize]) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
+    let arr = obj.cast::<PyArrayDyn<T>>().map_err(|_| {
+        let got = obj
+            .getattr("dtype")
+            .map(|d| d.to_string())
+            .unwrap_or_else(|_| obj.get_type().name().map(|n| n.to_string()).unwrap_or_default());
+        PyValueError::new_err(format!("{name} must be a numpy array of {dtype} with shape {shape:?}, got {got}"))
+    })?;
+    if arr.shape() != shape {
+        return Err(PyValueError::new_err(format!("{name} must have shape {shape:?}, got {:?}", arr.shape())));
+    }
+    if !arr.is_c_contiguous() {
+        return Err(PyValueError::new_err(format!("{name} must be C-contiguous (use numpy.ascontiguousarray)")));
+    }
+    Ok(arr.clone())
+}
+
+/// N stair-climbing environments stepped in parallel in Rust.
+#[pyclass(module = "stairdog._native")]
+struct VecEnv {
+    inner: stairdog_rl::VecEnv,
+    config_toml: String,
+}
+
+#[pymethods]
+impl VecEnv {
+    #[new]
+    #[pyo3(signature = (config, num_envs, seed = 0, threads = 0))]
+    fn new(py: Python<'_>, config: std::path::PathBuf, num_envs: usize, seed: u64, threads: usize) -> PyResult<Self> {
+        let cfg = stairdog_rl::load_config(&config).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let config_toml = cfg.to_toml();
+        let inner = py.detach(|| stairdog_rl::VecEnv::new(cfg, num_envs, seed, threads)).map_err(to_py)?;
+        Ok(VecEnv { inner, config_toml })
+    }
+
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.inner.num_envs()
+    }
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.inner.obs_dim()
+    }
+    #[getter]
+    fn action_dim(&self) -> usize {
+        12
+    }
+    #[getter]
+    fn num_threads(&self) -> usize {
+        self.inner.num_threads()
+    }
+    #[getter]
+    fn proprio_dim(&self) -> usize {
+        self.inner.layout().proprio_dim()
+    }
+    #[getter]
+    fn height_map_shape(&self) -> (usize, usize, usize) {
+        let s = stairdog_rl::obs::layout::GRID_SIDE;
+        (1, s, s)
+    }
+    #[getter]
+    fn obs_layout(&self) -> Vec<(&'static str, usize, usize)> {
+        self.inner.layout().segments().iter().map(|s| (s.name, s.offset, s.size)).collect()
+    }
+    #[getter]
+    fn step_dt(&self) -> f32 {
+        self.inner.shared().cfg.step_dt_s()
+    }
+    #[getter]
+    fn max_episode_length(&self) -> u32 {
+        self.inner.shared().cfg.max_episode_steps()
+    }
+    #[getter]
+    fn action_scale(&self) -> f32 {
+        self.inner.shared().cfg.action.scale
+    }
+    #[getter]
+    fn default_joint_pos<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f32>> {
+        PyArray1::from_slice(py, &self.inner.shared().default_q)
+    }
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.inner.shared().model.joint_names().to_vec()
+    }
+    #[getter]
+    fn reward_terms(&self) -> Vec<&'static str> {
+        self.inner.shared().rewards.names().to_vec()
+    }
+    #[getter]
+    fn config_toml(&self) -> &str {
+        &self.config_toml
+    }
+    /// Current level of every env.
+    fn levels<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let v: Vec<i64> = self.inner.envs().iter().map(|e| e.level() as i64).collect();
+        PyArray1::from_vec(py, v)
+    }
+
+    /// Reset every env; returns observations float32 [num_envs, obs_dim].
+    fn reset<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let obs = PyArray2::<f32>::zeros(py, [self.inner.num_envs(), self.inner.obs_dim()], false);
+        {
+            let mut o = obs.readwrite();
+            let os = o.as_slice_mut()?;
+            let inner = &mut self.inner;
+            py.detach(|| inner.reset(os)).map_err(to_py)?;
+        }
+        Ok(obs)
+    }
+
+    /// Step with actions float32 [num_envs, 12]; returns (obs, rewards, terminated, truncated, info).
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyDict>)> {
+        let n = self.inner.num_envs();
+        let obs = PyArray2::<f32>::zeros(py, [n, self.inner.obs_dim()], false);
+        let rew = PyArray1::<f32>::zeros(py, [n], false);
+        let term = PyArray1::<bool>::zeros(py, [n], false);
+        let trunc = PyArray1::<bool>::zeros(py, [n], false);
+        let info = self.step_into(py, actions, obs.as_any(), rew.as_any(), term.as_any(), trunc.as_any())?;
+        Ok((obs, rew, term, trunc, info))
+    }
+
+    /// Step into preallocated arrays (obs float32 [N, obs_dim], rewards float32 [N], terminated
+    /// and truncated bool [N]); returns the info dict.
+    fn step_into<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &Bound<'py, PyAny>,
+        obs: &Bound<'py, PyAny>,
+        rewards: &Bound<'py, PyAny>,
+        terminated: &Bound<'py, PyAny>,
+        truncated: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let n = self.inner.num_envs();
+        let a = typed::<f32>(actions, "actions", "float32", &[n, 12])?;
+        let o = typed::<f32>(obs, "obs", "float32", &[n, self.inner.obs_dim()])?;
+        let r = typed::<f32>(rewards, "rewards", "float32", &[n])?;
+        let te = typed::<bool>(terminated, "terminated", "bool", &[n])?;
+        let tr = typed::<bool>(truncated, "truncated", "bool", &[n])?;
+        let info = {
+            let a = a.readonly();
+            let (mut o, mut r, mut te, mut tr) = (o.readwrite(), r.readwrite(), te.readwrite(), tr.readwrite());
+            let (a, o, r, te, tr) = (a.as_slice()?, o.as_slice_mut()?, r.as_slice_mut()?, te.as_slice_mut()?, tr.as_slice_mut()?);
+            let inner = &mut self.inner;
+            py.detach(|| inner.step(a, o, r, te, tr)).map_err(to_py)?
+        };
+        info_dict(py, &info, self.inner.shared().rewards.names())
+    }
+}
+
+fn info_dict<'py>(py: Python<'py>, info: &StepInfo, names: &[&str]) -> PyResult<Bound<'py, PyDict>> {
+    let ep = PyDict::new(py);
+    ep.set_item("count", info.count)?;
+    if info.count > 0 {
+        for (name, v) in names.iter().zip(&info.term_means) {
+            ep.set_item(format!("reward/{name}"), v)?;
+        }
+        ep.set_item("episode/length_s", info.length_s)?;
+        ep.set_item("episode/success", info.success)?;
+        ep.set_item("episode/fall", info.fall)?;
+        ep.set_item("episode/timeout", info.timeout)?;
+    }
+    let d = PyDict::new(py);
+    d.set_item("episode", ep)?;
+    d.set_item("curriculum/mean_level", info.mean_level)?;
+    let hist: Vec<i64> = info.level_hist.iter().map(|&x| x as i64).collect();
+    d.set_item("curriculum/level_hist", PyArray1::from_vec(py, hist))?;
+    d.set_item("non_finite_resets", info.non_finite_resets)?;
+    Ok(d)
+}
+
+/// The compiled core of stairdog.
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<VecEnv>()?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,144 @@
+//! Loading an [`EnvCfg`] from TOML: `base = "other.toml"` inheritance, deep merge, strict keys.
+
+use super::EnvCfg;
+use crate::error::ConfigError;
+use std::path::{Path, PathBuf};
+use toml::{Table, Value};
+
+/// Top-level tables that belong to the Python learner; the environment accepts and ignores them.
+pub const LEARNER_TABLES: [&str; 2] = ["ppo", "runner"];
+
+/// Load a config file, resolving `base` files relative to the file that names them.
+pub fn load_config(path: impl AsRef<Path>) -> Result<EnvCfg, ConfigError> {
+    let path = path.as_ref();
+    let table = resolve_table(path, &mut Vec::new())?;
+    from_table(table, &path.display().to_string())
+}
+
+/// Parse a config from TOML text; `base` paths resolve against `base_dir`.
+pub fn load_config_str(text: &str, base_dir: &Path) -> Result<EnvCfg, ConfigError> {
+    let table = parse(text, "<string>")?;
+    let table = apply_base(table, base_dir, "<string>", &mut Vec::new())?;
+    from_table(table, "<string>")
+}
+
+fn from_table(mut table: Table, label: &str) -> Result<EnvCfg, ConfigError> {
+    for t in LEARNER_TABLES {
+        table.remove(t);
+    }
+    let de = toml::Value::Table(table);
+    let cfg: EnvCfg = serde_path_to_error::deserialize(de).map_err(|e| ConfigError::BadKey {
+        path: label.to_string(),
+        key: e.path().to_string(),
+        message: e.inner().to_string(),
+    })?;
+    cfg.validate()?;
+    Ok(cfg)
+}
+
+fn parse(text: &str, label: &str) -> Result<Table, ConfigError> {
+    text.parse::<Table>()
+        .map_err(|e| ConfigError::Parse { path: label.to_string(), message: e.to_string() })
+}
+
+fn resolve_table(path: &Path, stack: &mut Vec<PathBuf>) -> Result<Table, ConfigError> {
+    let label = path.display().to_string();
+    let canon = path.canonicalize().map_err(|e| ConfigError::Io { path: label.clone(), source: e })?;
+    if stack.contains(&canon) {
+        return Err(ConfigError::BaseCycle { path: label });
+    }
+    let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io { path: label.clone(), source: e })?;
+    let table = parse(&text, &label)?;
+    stack.push(canon);
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let out = apply_base(table, dir, &label, stack);
+    stack.pop();
+    out
+}
+
+fn apply_base(mut table: Table, dir: &Path, label: &str, stack: &mut Vec<PathBuf>) -> Result<Table, ConfigError> {
+    let Some(base) = table.remove("base") else {
+        return Ok(table);
+    };
+    let Value::String(base) = base else {
+        return Err(ConfigError::BadKey {
+            path: label.to_string(),
+            key: "base".into(),
+            message: "must be a path string".into(),
+        });
+    };
+    let mut merged = resolve_table(&dir.join(base), stack)?;
+    merge_into(&mut merged, table);
+    Ok(merged)
+}
+
+/// Deep merge: tables merge key by key, every other value in `over` replaces the base's.
+pub fn merge_into(base: &mut Table, over: Table) {
+    for (k, v) in over {
+        match (base.get_mut(&k), v) {
+            (Some(Value::Table(b)), Value::Table(o)) => merge_into(b, o),
+            (_, v) => {
+                base.insert(k, v);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    }
+
+    fn tmpdir(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("stairdog-cfg-{tag}-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    #[test]
+    fn override_file_changes_only_what_it_names() {
+        let d = tmpdir("override");
+        write(&d, "base.toml", "[task]\nepisode_length_s = 12.0\n[reward.weights]\ntermination = -5.0\n");
+        let p = write(&d, "child.toml", "base = \"base.toml\"\n[reward.weights]\nflying_all_feet = -2.0\n");
+        let c = load_config(&p).unwrap();
+        assert_eq!(c.task.episode_length_s, 12.0);
+        assert_eq!(c.reward.weights["termination"], -5.0);
+        assert_eq!(c.reward.weights["flying_all_feet"], -2.0);
+        // untouched defaults survive the merge
+        assert_eq!(c.reward.weights["action_rate_l2"], -0.01);
+    }
+
+    #[test]
+    fn unknown_key_is_an_error_naming_its_path() {
+        let d = tmpdir("unknown");
+        let p = write(&d, "bad.toml", "[reward]\nsigma_nav_fin_m = 1.0\n");
+        let e = load_config(&p).unwrap_err().to_string();
+        assert!(e.contains("sigma_nav_fin_m") && e.contains("reward"), "{e}");
+    }
+
+    #[test]
+    fn learner_tables_are_ignored() {
+        let c = load_config_str("[ppo]\nlearning_rate = 1e-3\n[runner]\nmax_iterations = 3\n", Path::new(".")).unwrap();
+        assert_eq!(c, EnvCfg::default());
+    }
+
+    #[test]
+    fn base_cycle_is_detected() {
+        let d = tmpdir("cycle");
+        write(&d, "a.toml", "base = \"b.toml\"\n");
+        let p = write(&d, "b.toml", "base = \"a.toml\"\n");
+        let e = load_config(&p).unwrap_err();
+        assert!(matches!(e, ConfigError::BaseCycle { .. }), "{e}");
+    }
+
+    #[test]
+    fn missing_file_names_it() {
+        let e = load_config("/no/such/stairdog.toml").unwrap_err().to_string();
+        assert!(e.contains("/no/such/stairdog.toml"), "{e}");
+    }
+}

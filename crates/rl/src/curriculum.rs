@@ -1,0 +1,99 @@
+//! Terrain curriculum (Rudin et al.): promote on success, demote on failure, and past the last
+//! level continue on a random level so earlier skills are not forgotten.
+
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+/// Curriculum settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CurriculumCfg {
+    /// Use the curriculum; when false every episode draws a uniform random level. Default true.
+    pub enabled: bool,
+    /// Number of training levels. Default 10 (paper).
+    pub num_levels: usize,
+    /// Envs start on a uniform random level in `0..=max_init_level`. Default 3.
+    pub max_init_level: usize,
+    /// Demote after an episode that did not reach its goal (paper). When false, demote only
+    /// after a fall. Default true.
+    pub demote_on_failure: bool,
+}
+
+impl Default for CurriculumCfg {
+    fn default() -> Self {
+        CurriculumCfg { enabled: true, num_levels: 10, max_init_level: 3, demote_on_failure: true }
+    }
+}
+
+/// How an episode ended, as far as the curriculum cares.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Outcome {
+    /// Reached the goal position with the commanded yaw.
+    pub success: bool,
+    /// Ended in a fall.
+    pub fell: bool,
+}
+
+impl CurriculumCfg {
+    /// The first level of an env.
+    pub fn initial_level(&self, rng: &mut impl Rng) -> usize {
+        let hi = self.max_init_level.min(self.num_levels - 1);
+        if self.enabled { rng.random_range(0..=hi) } else { rng.random_range(0..self.num_levels) }
+    }
+
+    /// The level after an episode on `level` ended with `outcome`.
+    pub fn next_level(&self, level: usize, outcome: Outcome, rng: &mut impl Rng) -> usize {
+        if !self.enabled {
+            return rng.random_range(0..self.num_levels);
+        }
+        let last = self.num_levels - 1;
+        if outcome.success {
+            if level >= last { rng.random_range(0..self.num_levels) } else { level + 1 }
+        } else if outcome.fell || self.demote_on_failure {
+            level.saturating_sub(1)
+        } else {
+            level
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    const WIN: Outcome = Outcome { success: true, fell: false };
+    const LOSE: Outcome = Outcome { success: false, fell: false };
+    const FALL: Outcome = Outcome { success: false, fell: true };
+
+    #[test]
+    fn success_promotes_failure_demotes() {
+        let c = CurriculumCfg::default();
+        let mut r = ChaCha8Rng::seed_from_u64(1);
+        assert_eq!(c.next_level(4, WIN, &mut r), 5);
+        assert_eq!(c.next_level(4, LOSE, &mut r), 3);
+        assert_eq!(c.next_level(0, LOSE, &mut r), 0);
+        let keep = CurriculumCfg { demote_on_failure: false, ..c.clone() };
+        assert_eq!(keep.next_level(4, LOSE, &mut r), 4);
+        assert_eq!(keep.next_level(4, FALL, &mut r), 3);
+    }
+
+    #[test]
+    fn past_the_last_level_goes_to_a_random_level() {
+        let c = CurriculumCfg::default();
+        let mut r = ChaCha8Rng::seed_from_u64(2);
+        let levels: Vec<usize> = (0..200).map(|_| c.next_level(9, WIN, &mut r)).collect();
+        assert!(levels.iter().all(|&l| l < 10));
+        let distinct: std::collections::BTreeSet<_> = levels.iter().collect();
+        assert!(distinct.len() >= 8, "random re-entry should cover most levels: {distinct:?}");
+    }
+
+    #[test]
+    fn initial_levels_stay_below_the_cap() {
+        let c = CurriculumCfg::default();
+        let mut r = ChaCha8Rng::seed_from_u64(3);
+        let max = (0..500).map(|_| c.initial_level(&mut r)).max().unwrap();
+        assert_eq!(max, 3);
+    }
+}

@@ -1,0 +1,308 @@
+//! One environment: one simulated world, one terrain instance, one goal.
+
+use crate::bank::{TerrainBank, TerrainSlot};
+use crate::cfg::EnvCfg;
+use crate::curriculum::Outcome;
+use crate::episode::{EndReason, EpisodeAccum, EpisodeStats};
+use crate::geom::{quat_from_yaw, wrap_angle, yaw_of};
+use crate::obs::build::{ObsInput, write_obs};
+use crate::reward::{RewardCtx, RewardTable};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use stairdog_sim::{ResetState, RobotModel, RobotState, StepStatus, World};
+use stairdog_terrain::Pose2;
+use std::sync::Arc;
+
+/// How an env runs episodes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Training: curriculum, observation noise as configured, training spawns, episodes run to
+    /// a fall or time-out.
+    Train,
+    /// Evaluation: fixed terrain, no noise, the paper's spawn, episodes stop at the goal.
+    Eval,
+}
+
+/// Data shared read-only by every env of a batch.
+pub struct Shared {
+    /// Resolved config.
+    pub cfg: EnvCfg,
+    /// The robot model.
+    pub model: Arc<RobotModel>,
+    /// Active reward terms.
+    pub rewards: RewardTable,
+    /// All terrains.
+    pub bank: TerrainBank,
+    /// Default joint pose, rad.
+    pub default_q: [f32; 12],
+    /// Soft joint position limits, rad.
+    pub q_soft_limits: [[f32; 2]; 12],
+    /// Soft joint velocity limits, rad/s.
+    pub qd_soft_limits: [f32; 12],
+    /// Train or eval.
+    pub mode: Mode,
+}
+
+impl Shared {
+    /// Resolve everything an env needs from the config.
+    pub fn new(cfg: EnvCfg, model: Arc<RobotModel>, bank: TerrainBank, mode: Mode) -> Result<Self, crate::EnvError> {
+        let rewards = RewardTable::new(&cfg.reward)?;
+        let default_q = model.default_pose();
+        let mut q_soft_limits = [[0.0; 2]; 12];
+        let mut qd_soft_limits = [0.0; 12];
+        for j in 0..12 {
+            let [lo, hi] = model.joint_limits()[j];
+            let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo) * cfg.reward.soft_joint_pos_limit);
+            q_soft_limits[j] = [mid - half, mid + half];
+            qd_soft_limits[j] = model.velocity_limits()[j] * cfg.reward.soft_joint_vel_limit;
+        }
+        Ok(Shared { cfg, model, rewards, bank, default_q, q_soft_limits, qd_soft_limits, mode })
+    }
+}
+
+/// Per-step outputs of one env.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct StepOut {
+    /// Reward of the step.
+    pub reward: f32,
+    /// The episode ended in a fall.
+    pub terminated: bool,
+    /// The episode ended by time-out (or a non-finite reset, or success in evaluation).
+    pub truncated: bool,
+}
+
+/// One environment.
+pub struct Env {
+    world: World,
+    rng: ChaCha8Rng,
+    slot: Arc<TerrainSlot>,
+    kind_index: usize,
+    level: usize,
+    goal: Pose2,
+    goal_s: f32,
+    last_action: [f32; 12],
+    acc: EpisodeAccum,
+    per_term: Vec<f32>,
+    /// The episode that ended in the last step, if any.
+    pub finished: Option<EpisodeStats>,
+    /// Non-finite resets so far.
+    pub non_finite_resets: u64,
+}
+
+impl Env {
+    /// A new env on terrain kind `kind_index`; `seed` fixes everything it will do.
+    pub fn new(sh: &Shared, kind_index: usize, seed: u64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let level = match sh.mode {
+            Mode::Train => sh.cfg.curriculum.initial_level(&mut rng).min(sh.bank.num_levels() - 1),
+            Mode::Eval => 0,
+        };
+        let slot = sh.bank.get(kind_index, level, 0).clone();
+        let mut world = World::new(sh.model.clone(), &sh.cfg.sim);
+        world.set_terrain(&slot.shapes);
+        let mut env = Env {
+            world,
+            rng,
+            slot,
+            kind_index,
+            level,
+            goal: Pose2 { x: 0.0, y: 0.0, yaw: 0.0 },
+            goal_s: 0.0,
+            last_action: [0.0; 12],
+            acc: EpisodeAccum::default(),
+            per_term: vec![0.0; sh.rewards.len()],
+            finished: None,
+            non_finite_resets: 0,
+        };
+        env.reset_episode(sh);
+        env
+    }
+
+    /// Current curriculum level.
+    pub fn level(&self) -> usize {
+        self.level
+    }
+
+    /// Terrain kind index.
+    pub fn kind_index(&self) -> usize {
+        self.kind_index
+    }
+
+    /// The commanded goal.
+    pub fn goal(&self) -> Pose2 {
+        self.goal
+    }
+
+    /// The terrain of the current episode.
+    pub fn slot(&self) -> &Arc<TerrainSlot> {
+        &self.slot
+    }
+
+    /// The simulated world.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// Robot state after the last step.
+    pub fn state(&self) -> &RobotState {
+        self.world.state()
+    }
+
+    /// Per-term weighted rewards of the last step (order of `Shared::rewards.names()`).
+    pub fn last_terms(&self) -> &[f32] {
+        &self.per_term
+    }
+
+    /// Start a new episode: pick the terrain of the current level, spawn, sample a goal.
+    pub fn reset_episode(&mut self, sh: &Shared) {
+        let variant = self.rng.random_range(0..sh.bank.num_variants());
+        let slot = sh.bank.get(self.kind_index, self.level, variant).clone();
+        if !Arc::ptr_eq(&slot.shapes, &self.slot.shapes) {
+            self.world.set_terrain(&slot.shapes);
+        }
+        self.slot = slot;
+        let t = &self.slot.terrain;
+        let spawn = match sh.mode {
+            Mode::Train => t.spawn_train(&mut self.rng),
+            Mode::Eval => t.spawn_eval(&mut self.rng),
+        };
+        self.goal = t.sample_goal(&mut self.rng);
+        self.goal_s = t.centerline().project(self.goal.x, self.goal.y).s;
+        let ground = t.height_at(spawn.x, spawn.y);
+        let mut rs = ResetState {
+            base_pos: [spawn.x, spawn.y, ground + 0.45],
+            base_quat: quat_from_yaw(spawn.yaw),
+            lin_vel_w: [0.0; 3],
+            ang_vel_w: [0.0; 3],
+            q: sh.default_q,
+            qd: [0.0; 12],
+        };
+        self.world.reset(&rs);
+        // Lower the robot until its lowest foot clears the terrain by the configured gap.
+        let r = sh.model.foot_radius();
+        let gap = self.world.state().foot_pos.iter().map(|f| f[2] - r - t.height_at(f[0], f[1])).fold(f32::INFINITY, f32::min);
+        rs.base_pos[2] += sh.cfg.task.spawn_clearance_m - gap;
+        self.world.reset(&rs);
+        self.last_action = [0.0; 12];
+        self.acc.reset(sh.rewards.len(), rs.base_pos[2]);
+    }
+
+    /// Apply `action` for one control step, compute the reward and terminations, reset if the
+    /// episode ended, and write the next observation into `obs`.
+    pub fn step(&mut self, sh: &Shared, action: &[f32], obs: &mut [f32]) -> StepOut {
+        self.finished = None;
+        let cfg = &sh.cfg;
+        let mut a = [0.0f32; 12];
+        let mut target = [0.0f32; 12];
+        for j in 0..12 {
+            a[j] = action[j].clamp(-cfg.action.clip, cfg.action.clip);
+            target[j] = sh.default_q[j] + cfg.action.scale * a[j];
+        }
+        self.world.set_joint_targets(&target);
+        if self.world.step() == StepStatus::NonFinite {
+            self.non_finite_resets += 1;
+            self.finish(sh, EndReason::NonFinite, 0.0, 0.0);
+            self.reset_episode(sh);
+            self.write_obs(sh, obs);
+            return StepOut { reward: 0.0, terminated: false, truncated: true };
+        }
+        let s = self.world.state();
+        let t = &self.slot.terrain;
+        let [bx, by, _] = s.base_pos;
+        let yaw = yaw_of(s.base_quat);
+        let d_goal = (self.goal.x - bx).hypot(self.goal.y - by);
+        let yaw_err = wrap_angle(self.goal.yaw - yaw);
+        let proj = t.centerline().project(bx, by);
+        let in_goal = d_goal < cfg.task.goal_pos_tolerance_m && yaw_err.abs() < cfg.task.goal_yaw_tolerance_rad;
+        self.acc.reached |= in_goal;
+        let c = &s.contact;
+        let hips = c.hips.iter().filter(|&&x| x).count() as u32;
+        let thighs = c.thighs.iter().filter(|&&x| x).count() as u32;
+        let hard = hips + thighs + c.base as u32 + c.head as u32;
+        let tilt_cos = -s.gravity_b[2];
+        let fell = (cfg.task.terminate_on_base_contact && (c.base || c.head)) || tilt_cos < cfg.task.max_tilt_rad.cos();
+        self.acc.steps += 1;
+        self.acc.speed_sum += s.lin_vel_w[0].hypot(s.lin_vel_w[1]) as f64;
+        self.acc.abs_power_sum += s.abs_power_w as f64;
+        let ctx = RewardCtx {
+            d_goal_m: d_goal,
+            yaw_error_rad: yaw_err,
+            d_center_m: proj.distance,
+            d_path_m: (self.goal_s - proj.s).abs(),
+            in_goal_region: in_goal,
+            action: a,
+            last_action: self.last_action,
+            q: s.q,
+            qd: s.qd,
+            qdd: s.qdd,
+            q_soft_limits: sh.q_soft_limits,
+            qd_soft_limits: sh.qd_soft_limits,
+            abs_power_w: s.abs_power_w,
+            tau_sq: s.tau_sq,
+            feet_contact: c.feet,
+            hard_contacts: hard,
+            calf_contacts: c.calves.iter().filter(|&&x| x).count() as u32,
+            terminated: fell,
+        };
+        let reward = sh.rewards.compute(&ctx, cfg.step_dt_s(), &mut self.per_term);
+        for (sum, r) in self.acc.term_sums.iter_mut().zip(self.per_term.iter()) {
+            *sum += r;
+        }
+        self.last_action = a;
+        let timeout = self.acc.steps >= cfg.max_episode_steps();
+        let stop_success = sh.mode == Mode::Eval && in_goal;
+        let out = StepOut { reward, terminated: fell, truncated: !fell && (timeout || stop_success) };
+        if fell || timeout || stop_success {
+            let reason = if fell {
+                EndReason::Fall
+            } else if stop_success {
+                EndReason::Success
+            } else {
+                EndReason::TimeOut
+            };
+            self.finish(sh, reason, d_goal, yaw_err.abs());
+            self.reset_episode(sh);
+        }
+        self.write_obs(sh, obs);
+        out
+    }
+
+    fn finish(&mut self, sh: &Shared, reason: EndReason, pos_err: f32, yaw_err: f32) {
+        let dt = sh.cfg.step_dt_s();
+        let steps = self.acc.steps.max(1) as f64;
+        let duration = self.acc.steps as f32 * dt;
+        let z = self.world.state().base_pos[2];
+        let success = self.acc.reached && reason != EndReason::Fall && reason != EndReason::NonFinite;
+        self.finished = Some(EpisodeStats {
+            kind_index: self.kind_index,
+            level: self.level,
+            reason,
+            success,
+            duration_s: duration,
+            mean_speed_mps: (self.acc.speed_sum / steps) as f32,
+            climb_rate_mps: if duration > 0.0 { (z - self.acc.start_z) / duration } else { 0.0 },
+            pos_error_m: pos_err,
+            heading_error_rad: yaw_err,
+            mean_power_w: (self.acc.abs_power_sum / steps) as f32,
+            term_sums: self.acc.term_sums.clone(),
+        });
+        if sh.mode == Mode::Train && reason != EndReason::NonFinite {
+            let outcome = Outcome { success, fell: reason == EndReason::Fall };
+            self.level = sh.cfg.curriculum.next_level(self.level, outcome, &mut self.rng).min(sh.bank.num_levels() - 1);
+        }
+    }
+
+    /// Write the observation of the current state into `obs`.
+    pub fn write_obs(&mut self, sh: &Shared, obs: &mut [f32]) {
+        let inp = ObsInput {
+            state: self.world.state(),
+            terrain: &self.slot.terrain,
+            goal: self.goal,
+            last_action: &self.last_action,
+            default_q: &sh.default_q,
+        };
+        let noisy = sh.mode == Mode::Train && sh.cfg.obs.noise;
+        let rng: Option<&mut dyn rand::RngCore> = if noisy { Some(&mut self.rng) } else { None };
+        write_obs(obs, &inp, &sh.cfg.obs, rng);
+    }
+}

@@ -1,0 +1,8 @@
+//! Observations: declared layout, settings, and the builder.
+
+pub mod cfg;
+pub mod build;
+pub mod layout;
+
+pub use cfg::ObsCfg;
+pub use layout::{ObsLayout, Segment};

@@ -1,0 +1,72 @@
+//! Reward configuration: kernel widths and the weight table.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Reward settings. Weights are per second: each term contributes `weight * value * step_dt`
+/// per control step (Isaac Lab's convention, so weights keep their meaning if the control rate
+/// changes). The paper leaves its weights to an appendix we do not have: the defaults below are
+/// our choice, documented in `configs/` and `docs/training.md`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardCfg {
+    /// sigma of the coarse navigation reward, m. Default 5.0 (paper).
+    pub sigma_nav_coarse_m: f32,
+    /// sigma of the fine navigation reward, m. Default 1.0 (paper).
+    pub sigma_nav_fine_m: f32,
+    /// Distance over which the heading penalty fades in near the goal, m. Default 1.0.
+    pub sigma_heading_m: f32,
+    /// sigma of the centering reward (and the path reward's centering factor), m. Default 0.5.
+    pub sigma_center_m: f32,
+    /// sigma of the path reward, m. Default 2.0.
+    pub sigma_path_m: f32,
+    /// Soft joint-position limits as a fraction of the URDF range, centred. Default 0.95.
+    pub soft_joint_pos_limit: f32,
+    /// Soft joint-velocity limits as a fraction of the URDF limit. Default 0.9.
+    pub soft_joint_vel_limit: f32,
+    /// Term name -> weight (per second). Zero weights are skipped; an unknown name is an error.
+    /// Default: the stage-1 table of [`RewardCfg::stage1_weights`].
+    pub weights: BTreeMap<String, f32>,
+}
+
+impl RewardCfg {
+    /// Stage-1 weights (pyramid stairs): coarse + fine navigation, heading, regularisation.
+    pub fn stage1_weights() -> BTreeMap<String, f32> {
+        [
+            ("goal_distance_coarse_tanh", 1.0),
+            ("goal_distance_fine_tanh", 2.0),
+            ("heading_error_abs", -1.0),
+            ("joint_power_abs", -2.0e-3),
+            ("joint_torque_l2", -1.0e-4),
+            ("action_rate_l2", -0.01),
+            ("joint_pos_limit_relu", -10.0),
+            ("joint_vel_limit_relu", -1.0),
+            ("joint_vel_l2", -1.0e-4),
+            ("joint_acc_l2", -2.5e-7),
+            ("collision_hard_count", -8.0),
+            ("collision_calf_count", -0.2),
+            ("flying_all_feet", -1.0),
+            ("feet_air_count", 0.05),
+            ("action_rate_at_goal_l2", -0.1),
+            ("termination", -50.0),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_string(), v))
+        .collect()
+    }
+}
+
+impl Default for RewardCfg {
+    fn default() -> Self {
+        RewardCfg {
+            sigma_nav_coarse_m: 5.0,
+            sigma_nav_fine_m: 1.0,
+            sigma_heading_m: 1.0,
+            sigma_center_m: 0.5,
+            sigma_path_m: 2.0,
+            soft_joint_pos_limit: 0.95,
+            soft_joint_vel_limit: 0.9,
+            weights: Self::stage1_weights(),
+        }
+    }
+}

@@ -1,0 +1,111 @@
+//! Reward terms: small pure functions of a [`RewardCtx`].
+//!
+//! Every term returns an unsigned kernel; the sign and scale live in the weight table
+//! (`RewardCfg::weights`). Each function's doc line says what it measures.
+
+use super::cfg::RewardCfg;
+use super::ctx::RewardCtx;
+
+/// Shared kernel: 1 - tanh(d / sigma), 1 at d = 0, falling to 0 far away.
+#[inline]
+pub fn tanh_kernel(d: f32, sigma: f32) -> f32 {
+    1.0 - (d / sigma).tanh()
+}
+
+/// Coarse navigation: 1 - tanh(d_goal / sigma_nav_coarse) (paper: sigma = 5 m).
+pub fn goal_distance_coarse_tanh(c: &RewardCtx, p: &RewardCfg) -> f32 {
+    tanh_kernel(c.d_goal_m, p.sigma_nav_coarse_m)
+}
+
+/// Fine navigation: 1 - tanh(d_goal / sigma_nav_fine) (paper: sigma = 1 m).
+pub fn goal_distance_fine_tanh(c: &RewardCtx, p: &RewardCfg) -> f32 {
+    tanh_kernel(c.d_goal_m, p.sigma_nav_fine_m)
+}
+
+/// Heading tracking: |yaw error| to the goal yaw, faded in near the goal by
+/// 1 - tanh(d_goal / sigma_heading) so it does not fight turning along the path.
+pub fn heading_error_abs(c: &RewardCtx, p: &RewardCfg) -> f32 {
+    c.yaw_error_rad.abs() * tanh_kernel(c.d_goal_m, p.sigma_heading_m)
+}
+
+/// Centering: 1 - tanh(d_center / sigma_center).
+pub fn centerline_distance_tanh(c: &RewardCtx, p: &RewardCfg) -> f32 {
+    tanh_kernel(c.d_center_m, p.sigma_center_m)
+}
+
+/// Path: (1 - tanh(d_path / sigma_path)) x (1 - tanh(d_center / sigma_center)).
+pub fn path_progress_tanh(c: &RewardCtx, p: &RewardCfg) -> f32 {
+    tanh_kernel(c.d_path_m, p.sigma_path_m) * tanh_kernel(c.d_center_m, p.sigma_center_m)
+}
+
+/// Mechanical power: sum |tau * qd| over the 12 joints, W (absolute, so braking earns nothing).
+pub fn joint_power_abs(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    c.abs_power_w
+}
+
+/// Stationary power: sum tau^2, N^2 m^2.
+pub fn joint_torque_l2(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    c.tau_sq
+}
+
+/// Action rate: ||a_t - a_{t-1}||^2.
+pub fn action_rate_l2(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    sq_diff(&c.action, &c.last_action)
+}
+
+/// Joint position limits: sum ReLU(q - q_max) + ReLU(q_min - q) over the soft limits, rad.
+pub fn joint_pos_limit_relu(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    c.q.iter()
+        .zip(c.q_soft_limits.iter())
+        .map(|(q, [lo, hi])| (q - hi).max(0.0) + (lo - q).max(0.0))
+        .sum()
+}
+
+/// Joint velocity limits: sum ReLU(|qd| - qd_max) over the soft limits, rad/s.
+pub fn joint_vel_limit_relu(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    c.qd.iter().zip(c.qd_soft_limits.iter()).map(|(v, m)| (v.abs() - m).max(0.0)).sum()
+}
+
+/// Joint velocity: ||qd||^2, rad^2/s^2.
+pub fn joint_vel_l2(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    c.qd.iter().map(|v| v * v).sum()
+}
+
+/// Joint acceleration: ||qdd||^2, rad^2/s^4.
+pub fn joint_acc_l2(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    c.qdd.iter().map(|v| v * v).sum()
+}
+
+/// Hard collisions: number of base, head, hip and thigh links touching the terrain.
+pub fn collision_hard_count(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    c.hard_contacts as f32
+}
+
+/// Mild collisions: number of calves touching the terrain.
+pub fn collision_calf_count(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    c.calf_contacts as f32
+}
+
+/// Flying gait: 1 when all four feet are off the ground.
+pub fn flying_all_feet(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    if c.feet_contact.iter().all(|&f| !f) { 1.0 } else { 0.0 }
+}
+
+/// Step reward: sum over feet of (1 - c_i), the number of feet in the air.
+pub fn feet_air_count(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    c.feet_contact.iter().filter(|&&f| !f).count() as f32
+}
+
+/// Stillness at the goal: ||a_t - a_{t-1}||^2 while inside the goal region.
+pub fn action_rate_at_goal_l2(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    if c.in_goal_region { sq_diff(&c.action, &c.last_action) } else { 0.0 }
+}
+
+/// Termination: 1 on the step the episode ends in a fall.
+pub fn termination(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    if c.terminated { 1.0 } else { 0.0 }
+}
+
+fn sq_diff(a: &[f32; 12], b: &[f32; 12]) -> f32 {
+    a.iter().zip(b.iter()).map(|(x, y)| (x - y) * (x - y)).sum()
+}

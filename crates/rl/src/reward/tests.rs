@@ -1,0 +1,127 @@
+//! Reward terms against hand-computed values.
+
+use super::*;
+
+fn ctx() -> RewardCtx {
+    RewardCtx {
+        q_soft_limits: [[-1.0, 1.0]; 12],
+        qd_soft_limits: [30.0; 12],
+        feet_contact: [true; 4],
+        ..Default::default()
+    }
+}
+
+fn cfg() -> RewardCfg {
+    RewardCfg::default()
+}
+
+fn close(a: f32, b: f32) {
+    assert!((a - b).abs() < 1e-5, "{a} != {b}");
+}
+
+#[test]
+fn navigation_kernels_match_hand_values() {
+    let mut c = ctx();
+    c.d_goal_m = 2.0;
+    // 1 - tanh(2/5) = 1 - 0.379949 = 0.620051; 1 - tanh(2/1) = 1 - 0.964028 = 0.035972
+    close(goal_distance_coarse_tanh(&c, &cfg()), 0.620051);
+    close(goal_distance_fine_tanh(&c, &cfg()), 0.035972);
+    c.d_goal_m = 0.0;
+    close(goal_distance_fine_tanh(&c, &cfg()), 1.0);
+}
+
+#[test]
+fn heading_penalty_fades_with_distance() {
+    let mut c = ctx();
+    c.yaw_error_rad = -0.5;
+    c.d_goal_m = 0.0;
+    close(heading_error_abs(&c, &cfg()), 0.5);
+    c.d_goal_m = 1.0; // 0.5 * (1 - tanh 1) = 0.5 * 0.238406
+    close(heading_error_abs(&c, &cfg()), 0.119203);
+}
+
+#[test]
+fn path_reward_is_gated_by_centerline_distance() {
+    let mut c = ctx();
+    c.d_path_m = 1.0;
+    c.d_center_m = 0.0;
+    // sigma_path 2: 1 - tanh(0.5) = 0.537883
+    close(path_progress_tanh(&c, &cfg()), 0.537883);
+    c.d_center_m = 0.5; // centering factor 1 - tanh(1) = 0.238406
+    close(centerline_distance_tanh(&c, &cfg()), 0.238406);
+    close(path_progress_tanh(&c, &cfg()), 0.537883 * 0.238406);
+}
+
+#[test]
+fn joint_terms_match_hand_values() {
+    let mut c = ctx();
+    c.action[0] = 1.0;
+    c.last_action[0] = 0.5;
+    c.action[3] = -1.0;
+    close(action_rate_l2(&c, &cfg()), 0.25 + 1.0);
+    c.q[0] = 1.2; // 0.2 above
+    c.q[1] = -1.5; // 0.5 below
+    close(joint_pos_limit_relu(&c, &cfg()), 0.7);
+    c.qd[2] = -31.0;
+    c.qd[4] = 2.0;
+    close(joint_vel_limit_relu(&c, &cfg()), 1.0);
+    close(joint_vel_l2(&c, &cfg()), 961.0 + 4.0);
+    c.qdd[5] = 100.0;
+    close(joint_acc_l2(&c, &cfg()), 1.0e4);
+    c.abs_power_w = 42.0;
+    c.tau_sq = 7.0;
+    close(joint_power_abs(&c, &cfg()), 42.0);
+    close(joint_torque_l2(&c, &cfg()), 7.0);
+}
+
+#[test]
+fn gait_and_contact_terms_count_links() {
+    let mut c = ctx();
+    close(flying_all_feet(&c, &cfg()), 0.0);
+    close(feet_air_count(&c, &cfg()), 0.0);
+    c.feet_contact = [true, false, false, true];
+    close(feet_air_count(&c, &cfg()), 2.0);
+    close(flying_all_feet(&c, &cfg()), 0.0);
+    c.feet_contact = [false; 4];
+    close(flying_all_feet(&c, &cfg()), 1.0);
+    close(feet_air_count(&c, &cfg()), 4.0);
+    c.hard_contacts = 3;
+    c.calf_contacts = 2;
+    close(collision_hard_count(&c, &cfg()), 3.0);
+    close(collision_calf_count(&c, &cfg()), 2.0);
+}
+
+#[test]
+fn goal_action_rate_only_inside_goal_region() {
+    let mut c = ctx();
+    c.action[0] = 1.0;
+    close(action_rate_at_goal_l2(&c, &cfg()), 0.0);
+    c.in_goal_region = true;
+    close(action_rate_at_goal_l2(&c, &cfg()), 1.0);
+}
+
+#[test]
+fn table_weights_scale_by_dt_and_skip_zeros() {
+    let mut cfg = RewardCfg::default();
+    cfg.weights.clear();
+    cfg.weights.insert("goal_distance_fine_tanh".into(), 2.0);
+    cfg.weights.insert("termination".into(), 0.0);
+    cfg.weights.insert("flying_all_feet".into(), -1.0);
+    let t = RewardTable::new(&cfg).unwrap();
+    assert_eq!(t.names(), &["flying_all_feet", "goal_distance_fine_tanh"]);
+    let mut c = ctx();
+    c.feet_contact = [false; 4];
+    let mut per = [0.0; 2];
+    let total = t.compute(&c, 0.02, &mut per);
+    close(per[0], -0.02);
+    close(per[1], 2.0 * 1.0 * 0.02);
+    close(total, 0.02);
+}
+
+#[test]
+fn unknown_term_is_an_error_naming_it() {
+    let mut cfg = RewardCfg::default();
+    cfg.weights.insert("no_such_term".into(), 1.0);
+    let e = RewardTable::new(&cfg).unwrap_err().to_string();
+    assert!(e.contains("no_such_term") && e.contains("joint_acc_l2"), "{e}");
+}

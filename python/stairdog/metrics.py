@@ -1,0 +1,110 @@
+"""Per-iteration training metrics, in fixed namespaces (`perf/`, `episode/`, `reward/`,
+`curriculum/`, `losses/`).
+
+The env reports, at every step, the means over the episodes that ended in that step and how many
+did (`info["episode"]["count"]`). An iteration's value of such a metric is the mean over all the
+episodes that ended during its rollout (means weighted by their counts); NaN, written as an empty
+CSV cell, when none ended.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import torch
+
+BASE_COLUMNS = [
+    "iteration",
+    "env_steps",
+    "wall_s",
+    "perf/env_steps_per_s",
+    "perf/collect_steps_per_s",
+    "perf/collect_s",
+    "perf/learn_s",
+    "episode/return",
+    "episode/step_reward",
+    "episode/count",
+    "episode/length_s",
+    "episode/success",
+    "episode/fall",
+    "episode/timeout",
+]
+"""CSV columns before the reward terms."""
+TAIL_COLUMNS = [
+    "curriculum/mean_level",
+    "losses/value",
+    "losses/surrogate",
+    "losses/entropy",
+    "losses/learning_rate",
+    "losses/action_std",
+    "perf/non_finite_resets",
+]
+"""CSV columns after the reward terms."""
+
+
+def csv_columns(reward_terms: list[str]) -> list[str]:
+    """The metrics.csv header for an env with these reward terms."""
+    return BASE_COLUMNS + [f"reward/{t}" for t in reward_terms] + TAIL_COLUMNS
+
+
+class RolloutStats:
+    """Accumulates one rollout's step results into episode and curriculum metrics."""
+
+    def __init__(self, num_envs: int, device: torch.device) -> None:
+        """Running per-env returns persist across rollouts; the rest is reset by `start()`."""
+        self.episode_return = torch.zeros(num_envs, device=device)
+        self._ended_return = torch.zeros((), device=device)
+        self._ended = torch.zeros((), device=device)
+        self._step_reward = torch.zeros((), device=device)
+        self.start()
+
+    def start(self) -> None:
+        """Begin a new rollout."""
+        self._ended_return.zero_()
+        self._ended.zero_()
+        self._step_reward.zero_()
+        self._steps = 0
+        self._sums: dict[str, float] = {}
+        self._count = 0
+        self._last_info: dict[str, Any] = {}
+
+    def add_step(self, rewards: torch.Tensor, dones: torch.Tensor, info: dict[str, Any]) -> None:
+        """Fold in one env step (`rewards`, `dones` `[N]` on the training device)."""
+        # Returns stay on the device; they are read once per iteration in `finish()`.
+        self.episode_return += rewards
+        self._step_reward += rewards.mean()
+        self._ended_return += (self.episode_return * dones).sum()
+        self._ended += dones.sum()
+        self.episode_return.masked_fill_(dones, 0.0)
+        self._steps += 1
+        episode = info.get("episode", {})
+        count = int(episode.get("count", 0))
+        if count > 0:
+            for key, value in episode.items():
+                if key != "count":
+                    self._sums[key] = self._sums.get(key, 0.0) + float(value) * count
+            self._count += count
+        self._last_info = info
+
+    def finish(self) -> dict[str, float]:
+        """The rollout's metrics: episode means, step reward, curriculum state at its last step."""
+        ended = float(self._ended.item())
+        out: dict[str, float] = {
+            "episode/return": float(self._ended_return.item()) / ended if ended > 0 else math.nan,
+            "episode/step_reward": float(self._step_reward.item()) / max(self._steps, 1),
+            "episode/count": float(self._count),
+        }
+        for key, total in self._sums.items():
+            out[key] = total / self._count
+        info = self._last_info
+        out["curriculum/mean_level"] = float(info.get("curriculum/mean_level", math.nan))
+        if "non_finite_resets" in info:
+            out["perf/non_finite_resets"] = float(info["non_finite_resets"])
+        hist = info.get("curriculum/level_hist")
+        if hist is not None:
+            hist = [float(h) for h in hist]
+            total = sum(hist) or 1.0
+            for level, n in enumerate(hist):
+                out[f"curriculum/level_{level}"] = n / total
+        return out

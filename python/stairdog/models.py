@@ -1,0 +1,188 @@
+"""The actor-critic of the paper, built from rsl_rl's classes.
+
+Actor and critic are rsl_rl `CNNModel`s over two observation groups: `proprio` (80 values, straight
+into the MLP) and `height_map` (1x21x21, through a CNN encoder to 128 features). rsl_rl 5.5 can
+share the encoder: with the algorithm option `share_cnn_encoders`, `PPO.construct_algorithm` hands
+the actor's `cnns` ModuleDict to the critic, so both run the same modules and the critic's value
+loss trains the encoder too. Each MLP (128-128-64) keeps its own weights, as the paper says.
+
+The one thing rsl_rl gets wrong with a shared encoder is fixed by `SharedEncoderPPO` below.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import warnings
+from itertools import chain
+from typing import Any
+
+import torch
+from rsl_rl.algorithms import PPO
+from rsl_rl.models import CNNModel
+from rsl_rl.utils import resolve_optimizer
+from tensordict import TensorDict
+from torch import nn
+
+from stairdog.config import PpoCfg
+from stairdog.envs.rsl_adapter import HEIGHT_MAP, PROPRIO
+
+OBS_GROUPS = {"actor": [PROPRIO, HEIGHT_MAP], "critic": [PROPRIO, HEIGHT_MAP]}
+"""rsl_rl `obs_groups`: which observation groups feed the actor and the critic."""
+
+
+def unique_parameters(*modules: nn.Module) -> list[nn.Parameter]:
+    """The parameters of `modules`, each once, in first-seen order."""
+    seen: dict[int, nn.Parameter] = {}
+    for p in chain.from_iterable(m.parameters() for m in modules):
+        seen.setdefault(id(p), p)
+    return list(seen.values())
+
+
+class SharedEncoderPPO(PPO):
+    """rsl_rl's PPO with an optimizer that holds each parameter once.
+
+    rsl_rl 5.5.1 builds its optimizer over `chain(actor.parameters(), critic.parameters())`. With a
+    shared CNN encoder the encoder's parameters are in both, so they appear twice in one parameter
+    group: torch only warns, and Adam then applies two updates to the encoder per mini-batch (and
+    counts two steps in its bias correction). This subclass rebuilds the optimizer over the
+    de-duplicated parameters; everything else (GAE, losses, adaptive learning rate, save/load) is
+    rsl_rl's. Known remaining quirk, kept as rsl_rl does it: gradient clipping runs once over the
+    actor's and once over the critic's parameters, so the encoder's gradient can be scaled by both.
+    Multi-GPU training is not supported (rsl_rl would all-reduce the encoder's gradients twice).
+    """
+
+    def __init__(self, actor: nn.Module, critic: nn.Module, storage: Any, **kwargs: Any) -> None:
+        """As `PPO.__init__`; then the optimizer is rebuilt over unique parameters."""
+        if kwargs.get("multi_gpu_cfg") is not None:
+            raise ValueError("SharedEncoderPPO does not support multi-GPU training")
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="optimizer contains a parameter group with duplicate parameters")
+            super().__init__(actor, critic, storage, **kwargs)
+        optimizer = kwargs.get("optimizer", "adam")
+        self.optimizer = resolve_optimizer(optimizer)(unique_parameters(self.actor, self.critic), lr=self.learning_rate)
+
+
+def cnn_cfg(ppo: PpoCfg) -> dict[str, Any]:
+    """rsl_rl `CNN` arguments of the height-map encoder."""
+    n = len(ppo.cnn_output_channels)
+    for name in ("cnn_kernel_sizes", "cnn_strides", "cnn_max_pool"):
+        if len(getattr(ppo, name)) != n:
+            raise ValueError(f"ppo.{name} has {len(getattr(ppo, name))} entries, ppo.cnn_output_channels has {n}")
+    return {
+        "output_channels": list(ppo.cnn_output_channels),
+        "kernel_size": list(ppo.cnn_kernel_sizes),
+        "stride": list(ppo.cnn_strides),
+        "max_pool": list(ppo.cnn_max_pool),
+        "activation": ppo.activation,
+        "flatten": True,
+    }
+
+
+def actor_cfg(ppo: PpoCfg) -> dict[str, Any]:
+    """rsl_rl model config of the actor: CNNModel with a Gaussian head."""
+    return {
+        "class_name": CNNModel,
+        "hidden_dims": list(ppo.actor_hidden_dims),
+        "activation": ppo.activation,
+        "obs_normalization": ppo.obs_normalization,
+        "distribution_cfg": {
+            "class_name": "rsl_rl.modules.distribution:GaussianDistribution",
+            "init_std": ppo.init_noise_std,
+            "std_type": ppo.noise_std_type,
+        },
+        "cnn_cfg": cnn_cfg(ppo),
+    }
+
+
+def rsl_train_cfg(ppo: PpoCfg, num_steps_per_env: int) -> dict[str, Any]:
+    """The config dict rsl_rl's `PPO.construct_algorithm` expects."""
+    critic = {
+        "class_name": CNNModel,
+        "hidden_dims": list(ppo.critic_hidden_dims),
+        "activation": ppo.activation,
+        "obs_normalization": ppo.obs_normalization,
+        "cnn_cfg": cnn_cfg(ppo),  # ignored by rsl_rl when the encoder is shared
+    }
+    algorithm = {
+        "class_name": SharedEncoderPPO,
+        "num_learning_epochs": ppo.num_learning_epochs,
+        "num_mini_batches": ppo.num_mini_batches,
+        "clip_param": ppo.clip_param,
+        "gamma": ppo.gamma,
+        "lam": ppo.lam,
+        "value_loss_coef": ppo.value_loss_coef,
+        "entropy_coef": ppo.entropy_coef,
+        "learning_rate": ppo.learning_rate,
+        "max_grad_norm": ppo.max_grad_norm,
+        "optimizer": ppo.optimizer,
+        "use_clipped_value_loss": ppo.use_clipped_value_loss,
+        "schedule": ppo.schedule,
+        "desired_kl": ppo.desired_kl,
+        "normalize_advantage_per_mini_batch": ppo.normalize_advantage_per_mini_batch,
+        "share_cnn_encoders": ppo.share_cnn_encoder,
+    }
+    return {
+        "num_steps_per_env": num_steps_per_env,
+        "obs_groups": {k: list(v) for k, v in OBS_GROUPS.items()},
+        "algorithm": algorithm,
+        "actor": actor_cfg(ppo),
+        "critic": critic,
+        "multi_gpu": None,
+    }
+
+
+def check_encoder(model: CNNModel, ppo: PpoCfg) -> None:
+    """Fail unless the height-map encoder gives `ppo.cnn_features` features."""
+    width = int(model.cnns[HEIGHT_MAP].output_dim)
+    if width != ppo.cnn_features:
+        raise ValueError(
+            f"the CNN encoder gives {width} features, ppo.cnn_features expects {ppo.cnn_features}; "
+            "change cnn_output_channels / cnn_kernel_sizes / cnn_strides / cnn_max_pool"
+        )
+
+
+def build_algorithm(obs: TensorDict, env: Any, ppo: PpoCfg, num_steps_per_env: int, device: str) -> SharedEncoderPPO:
+    """PPO with actor, critic and rollout storage, built by rsl_rl from our config."""
+    cfg = rsl_train_cfg(ppo, num_steps_per_env)
+    # rsl_rl prints its models and obs sets while building; keep the console for our progress bar.
+    with contextlib.redirect_stdout(io.StringIO()):
+        alg = SharedEncoderPPO.construct_algorithm(obs, env, cfg, device)
+    check_encoder(alg.actor, ppo)
+    return alg  # type: ignore[return-value]
+
+
+def build_actor(ppo: PpoCfg, proprio_dim: int, height_map_shape: tuple[int, int, int], num_actions: int) -> CNNModel:
+    """A stand-alone actor with the training architecture (to load a checkpoint's weights into)."""
+    obs = TensorDict(
+        {PROPRIO: torch.zeros(1, proprio_dim), HEIGHT_MAP: torch.zeros(1, *height_map_shape)}, batch_size=[1]
+    )
+    kwargs = dict(actor_cfg(ppo))
+    kwargs.pop("class_name")
+    actor = CNNModel(obs, {k: list(v) for k, v in OBS_GROUPS.items()}, "actor", num_actions, **kwargs)
+    check_encoder(actor, ppo)
+    return actor
+
+
+class FlatObsPolicy(nn.Module):
+    """Deterministic actor over the flat `[B, obs_dim]` observation, for ONNX export.
+
+    Splits the flat observation into the two groups the way the adapter does and runs rsl_rl's
+    export copy of the actor (`as_onnx`: normaliser, CNN, MLP, mean action).
+    """
+
+    def __init__(self, actor: CNNModel, proprio_dim: int, height_map_shape: tuple[int, int, int]) -> None:
+        """Wrap a copy of `actor` (the original is not modified)."""
+        super().__init__()
+        if actor.obs_groups != [PROPRIO] or actor.obs_groups_2d != [HEIGHT_MAP]:
+            raise ValueError(f"unexpected actor groups {actor.obs_groups} / {actor.obs_groups_2d}")
+        self.inner = actor.as_onnx()
+        self.proprio_dim = proprio_dim
+        self.height_map_shape = tuple(height_map_shape)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        """`obs` `[B, proprio_dim + C*H*W]` -> mean actions `[B, num_actions]`."""
+        c, h, w = self.height_map_shape
+        proprio = obs[:, : self.proprio_dim]
+        height = obs[:, self.proprio_dim :].reshape(-1, c, h, w)
+        return self.inner(proprio, height)

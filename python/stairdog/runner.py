@@ -1,0 +1,241 @@
+"""The training loop: rollouts and PPO updates from rsl_rl, bookkeeping from stairdog.
+
+Not rsl_rl's `OnPolicyRunner.learn`: it logs under its own names (`Loss/`, `Train/`), writes
+checkpoints non-atomically, and has no place for Ctrl-C handling, the metrics CSV or a progress
+bar. The calls into rsl_rl below (`act`, `process_env_step`, `compute_returns`, `update`, `save`,
+`load`) are the ones it makes, in the same order.
+
+Iterations are counted as completed ones: `model_<N>.pt` holds the weights after N updates, its
+`iteration` is N, and the CSV row for the N-th update has `iteration = N`. Resuming from it runs
+iteration N+1 next.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+import torch
+from rsl_rl.utils import check_nan
+
+from stairdog.config import PpoCfg, RunnerCfg, table_dict
+from stairdog.envs.rsl_adapter import RslEnvAdapter
+from stairdog.metrics import RolloutStats, csv_columns
+from stairdog.models import build_algorithm
+from stairdog.runs import CheckpointError, CsvLog, GracefulInterrupt, RunDir, RunError, load_checkpoint, save_checkpoint
+
+EXIT_INTERRUPTED = 130
+"""Exit code after a Ctrl-C (checkpoint saved): 128 + SIGINT, as shells report it."""
+
+
+def env_facts(env: Any) -> dict[str, Any]:
+    """What export and evaluation need to know about the env, as plain types (checkpoint-safe)."""
+    return {
+        "obs_layout": [[str(n), int(o), int(s)] for n, o, s in env.obs_layout],
+        "obs_dim": int(env.obs_dim),
+        "proprio_dim": int(env.proprio_dim),
+        "height_map_shape": [int(d) for d in env.height_map_shape],
+        "action_dim": int(env.action_dim),
+        "action_scale": float(env.action_scale),
+        "default_joint_pos": [float(x) for x in env.default_joint_pos],
+        "joint_names": [str(n) for n in env.joint_names],
+        "step_dt": float(env.step_dt),
+        "max_episode_length": int(env.max_episode_length),
+        "reward_terms": [str(t) for t in env.reward_terms],
+    }
+
+
+def check_same_env(facts: dict[str, Any], payload: dict[str, Any], path: Path) -> None:
+    """A checkpoint must come from an env with the same observation and action layout."""
+    theirs = payload["env"]
+    for key in ("obs_layout", "action_dim", "height_map_shape"):
+        if theirs.get(key) != facts[key]:
+            raise CheckpointError(f"{path} was trained with {key} = {theirs.get(key)}, this env has {facts[key]}")
+
+
+class Trainer:
+    """PPO on one env, writing into one run directory."""
+
+    def __init__(
+        self,
+        env: Any,
+        ppo: PpoCfg,
+        runner: RunnerCfg,
+        device: str,
+        on_iteration: Callable[[Trainer], None] | None = None,
+    ) -> None:
+        """Build the adapter and the algorithm; the run directory is attached later (`attach`)."""
+        self.env = env
+        self.ppo, self.runner = ppo, runner
+        self.device = torch.device(device)
+        self.on_iteration = on_iteration
+        torch.manual_seed(runner.seed)
+        self.venv = RslEnvAdapter(env, self.device)
+        self.facts = env_facts(env)
+        self.alg = build_algorithm(self.venv.get_observations(), self.venv, ppo, runner.num_steps_per_env, str(self.device))
+        self.iteration = 0
+        self.env_steps = 0
+        self.wall_s = 0.0
+        self.run: RunDir | None = None
+        self.config_text = ""
+        self._resumed = False
+
+    def attach(self, run: RunDir, config_text: str) -> None:
+        """Write into `run`; `config_text` is the resolved config stored in checkpoints."""
+        self.run, self.config_text = run, config_text
+
+    def init_from(self, arg: str | Path, critic: bool) -> Path:
+        """Load a checkpoint's actor (with the shared encoder and obs normaliser) and optionally its
+        critic; the run itself starts fresh (iteration 0, new optimizer)."""
+        path, payload = load_checkpoint(arg, map_location=self.device)
+        check_same_env(self.facts, payload, path)
+        try:
+            self.alg.actor.load_state_dict(payload["actor_state_dict"])
+            if critic:
+                self.alg.critic.load_state_dict(payload["critic_state_dict"])
+        except RuntimeError as e:
+            raise CheckpointError(f"{path}: weights do not fit this network ([ppo] differs?): {e}") from e
+        return path
+
+    def resume(self, path: Path, payload: dict[str, Any]) -> None:
+        """Continue from a checkpoint of this run: weights, optimizer, counters, RNG."""
+        check_same_env(self.facts, payload, path)
+        try:
+            self.alg.load(payload, None, strict=True)
+        except (RuntimeError, ValueError, KeyError) as e:
+            raise CheckpointError(f"{path}: cannot restore training state: {e}") from e
+        self.iteration = int(payload["iteration"])
+        self.env_steps = int(payload["env_steps"])
+        self.wall_s = float(payload.get("wall_s", 0.0))
+        rng = payload.get("rng", {})
+        if "torch" in rng:
+            torch.set_rng_state(rng["torch"].cpu())
+        if "cuda" in rng and torch.cuda.is_available():
+            torch.cuda.set_rng_state_all([s.cpu() for s in rng["cuda"]])
+        state = payload.get("curriculum_state")
+        if state is not None and hasattr(self.env, "load_curriculum_state"):
+            self.env.load_curriculum_state(state)
+        self._resumed = True
+
+    def payload(self) -> dict[str, Any]:
+        """Everything a checkpoint holds besides `format` and `iteration`."""
+        out = self.alg.save()
+        out.update(
+            {
+                "iter": self.iteration,  # rsl_rl's key, so its OnPolicyRunner.load reads ours too
+                "env_steps": self.env_steps,
+                "wall_s": self.wall_s,
+                "ppo": table_dict(self.ppo),
+                "runner": table_dict(self.runner),
+                "config_toml": self.config_text,
+                "env": self.facts,
+                "rng": {"torch": torch.get_rng_state()},
+            }
+        )
+        if torch.cuda.is_available() and self.device.type == "cuda":
+            out["rng"]["cuda"] = torch.cuda.get_rng_state_all()
+        if hasattr(self.env, "curriculum_state"):
+            out["curriculum_state"] = self.env.curriculum_state()
+        return out
+
+    def save(self, deliver_sigint: bool = True) -> Path:
+        """Write the checkpoint of the current iteration (and latest.pt)."""
+        if self.run is None:
+            raise RunError("Trainer.save before attach()")
+        return save_checkpoint(self.run.checkpoints, self.iteration, self.payload(), deliver_sigint)
+
+    def train(self, max_iterations: int) -> int:
+        """Train until the run has `max_iterations` iterations; returns the exit code (0, or 130
+        after Ctrl-C, with the checkpoint of the last completed iteration written)."""
+        if self.run is None:
+            raise RunError("Trainer.train before attach()")
+        if self.iteration >= max_iterations:
+            print(f"{self.run.name}: already at iteration {self.iteration} >= max_iterations {max_iterations}; nothing to do")
+            return 0
+        from torch.utils.tensorboard import SummaryWriter
+        from tqdm import tqdm
+
+        columns = csv_columns(self.facts["reward_terms"])
+        csv_log = CsvLog(self.run.metrics, columns, keep_through=self.iteration if self._resumed else None)
+        writer = SummaryWriter(str(self.run.root), purge_step=self.iteration + 1 if self._resumed else None)
+        bar = tqdm(
+            total=max_iterations, initial=self.iteration, desc=self.run.name, unit="it", disable=not self.runner.progress_bar
+        )
+        stats = RolloutStats(self.venv.num_envs, self.device)
+        interrupted = False
+        try:
+            with GracefulInterrupt() as stop:
+                obs = self.venv.get_observations()
+                self.alg.train_mode()
+                while self.iteration < max_iterations:
+                    obs, row = self._iteration(obs, stats, stop)
+                    csv_log.append(row)
+                    for key, value in row.items():
+                        if key != "iteration" and not (isinstance(value, float) and math.isnan(value)):
+                            writer.add_scalar(key if "/" in key else f"perf/{key}", value, self.iteration)
+                    bar.update(1)
+                    bar.set_postfix_str(_postfix(row))
+                    if self.iteration % self.runner.save_interval == 0 or self.iteration == max_iterations:
+                        self.save()
+                    if self.on_iteration is not None:
+                        self.on_iteration(self)
+                    stop.check()
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            bar.close()
+            writer.close()
+            csv_log.close()
+        if interrupted:
+            # Saved under the number of the last completed update; the interrupted rollout is dropped.
+            # (Only a second Ctrl-C can land inside an update, whose partly updated weights are then saved.)
+            path = self.save(deliver_sigint=False)
+            print(f"interrupted: saved {path} (iteration {self.iteration}); continue with --resume {self.run.root}")
+            return EXIT_INTERRUPTED
+        print(f"{self.run.name}: done, {self.iteration} iterations, {self.env_steps} env steps; latest: {self.run.latest}")
+        return 0
+
+    def _iteration(self, obs: Any, stats: RolloutStats, stop: GracefulInterrupt) -> tuple[Any, dict[str, Any]]:
+        """One rollout and one PPO update; returns the last observation and the CSV row."""
+        cfg = self.runner
+        t0 = time.perf_counter()
+        stats.start()
+        with torch.inference_mode():
+            for _ in range(cfg.num_steps_per_env):
+                actions = self.alg.act(obs)
+                obs, rewards, dones, extras = self.venv.step(actions)
+                if cfg.check_for_nan:
+                    check_nan(obs, rewards, dones)
+                self.alg.process_env_step(obs, rewards, dones, extras)
+                stats.add_step(rewards, dones, extras["info"])
+                stop.check()
+            self.alg.compute_returns(obs)
+        t1 = time.perf_counter()
+        losses = self.alg.update()
+        t2 = time.perf_counter()
+        steps = cfg.num_steps_per_env * self.venv.num_envs
+        self.iteration += 1
+        self.env_steps += steps
+        self.wall_s += t2 - t0
+        row: dict[str, Any] = {
+            "iteration": self.iteration,
+            "env_steps": self.env_steps,
+            "wall_s": self.wall_s,
+            "perf/env_steps_per_s": steps / (t2 - t0),
+            "perf/collect_steps_per_s": steps / (t1 - t0),
+            "perf/collect_s": t1 - t0,
+            "perf/learn_s": t2 - t1,
+            **stats.finish(),
+            "losses/learning_rate": float(self.alg.learning_rate),
+            "losses/action_std": float(self.alg.get_policy().output_std.mean().item()),
+        }
+        row.update({f"losses/{k}": float(v) for k, v in losses.items()})
+        return obs, row
+
+
+def _postfix(row: dict[str, Any]) -> str:
+    ret = row["episode/return"]
+    rew = f"{ret:.2f}" if not math.isnan(ret) else f"{row['episode/step_reward']:.3f}/step"
+    return f"steps/s={row['perf/env_steps_per_s']:.0f} reward={rew} level={row['curriculum/mean_level']:.2f}"

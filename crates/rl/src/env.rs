@@ -3,7 +3,7 @@
 use crate::bank::{TerrainBank, TerrainSlot};
 use crate::cfg::EnvCfg;
 use crate::curriculum::Outcome;
-use crate::episode::{EndReason, EpisodeAccum, EpisodeStats};
+use crate::episode::{EndReason, EpisodeAccum, EpisodeEnd, EpisodeStats};
 use crate::geom::{quat_from_yaw, wrap_angle, yaw_of};
 use crate::obs::build::{ObsInput, write_obs};
 use crate::reward::{RewardCtx, RewardTable};
@@ -214,16 +214,12 @@ impl Env {
         let yaw_err = wrap_angle(self.goal.yaw - yaw);
         let proj = t.centerline().project(bx, by);
         let in_goal = d_goal < cfg.task.goal_pos_tolerance_m && yaw_err.abs() < cfg.task.goal_yaw_tolerance_rad;
-        self.acc.reached |= in_goal;
         let c = &s.contact;
         let hips = c.hips.iter().filter(|&&x| x).count() as u32;
         let thighs = c.thighs.iter().filter(|&&x| x).count() as u32;
         let hard = hips + thighs + c.base as u32 + c.head as u32;
         let tilt_cos = -s.gravity_b[2];
         let fell = (cfg.task.terminate_on_base_contact && (c.base || c.head)) || tilt_cos < cfg.task.max_tilt_rad.cos();
-        self.acc.steps += 1;
-        self.acc.speed_sum += s.lin_vel_w[0].hypot(s.lin_vel_w[1]) as f64;
-        self.acc.abs_power_sum += s.abs_power_w as f64;
         let ctx = RewardCtx {
             d_goal_m: d_goal,
             yaw_error_rad: yaw_err,
@@ -245,9 +241,7 @@ impl Env {
             terminated: fell,
         };
         let reward = sh.rewards.compute(&ctx, cfg.step_dt_s(), &mut self.per_term);
-        for (sum, r) in self.acc.term_sums.iter_mut().zip(self.per_term.iter()) {
-            *sum += r;
-        }
+        self.acc.push(s.lin_vel_w[0].hypot(s.lin_vel_w[1]), s.abs_power_w, in_goal, &self.per_term);
         self.last_action = a;
         let timeout = self.acc.steps >= cfg.max_episode_steps();
         let stop_success = sh.mode == Mode::Eval && in_goal;
@@ -267,29 +261,21 @@ impl Env {
         out
     }
 
-    fn finish(&mut self, sh: &Shared, reason: EndReason, pos_err: f32, yaw_err: f32) {
-        let dt = sh.cfg.step_dt_s();
-        let steps = self.acc.steps.max(1) as f64;
-        let duration = self.acc.steps as f32 * dt;
-        let z = self.world.state().base_pos[2];
-        let success = self.acc.reached && reason != EndReason::Fall && reason != EndReason::NonFinite;
-        self.finished = Some(EpisodeStats {
+    fn finish(&mut self, sh: &Shared, reason: EndReason, pos_error_m: f32, heading_error_rad: f32) {
+        let end = EpisodeEnd {
+            reason,
             kind_index: self.kind_index,
             level: self.level,
-            reason,
-            success,
-            duration_s: duration,
-            mean_speed_mps: (self.acc.speed_sum / steps) as f32,
-            climb_rate_mps: if duration > 0.0 { (z - self.acc.start_z) / duration } else { 0.0 },
-            pos_error_m: pos_err,
-            heading_error_rad: yaw_err,
-            mean_power_w: (self.acc.abs_power_sum / steps) as f32,
-            term_sums: self.acc.term_sums.clone(),
-        });
+            end_z: self.world.state().base_pos[2],
+            pos_error_m,
+            heading_error_rad,
+        };
+        let stats = self.acc.finish(end, sh.cfg.step_dt_s());
         if sh.mode == Mode::Train && reason != EndReason::NonFinite {
-            let outcome = Outcome { success, fell: reason == EndReason::Fall };
+            let outcome = Outcome { success: stats.success, fell: reason == EndReason::Fall };
             self.level = sh.cfg.curriculum.next_level(self.level, outcome, &mut self.rng).min(sh.bank.num_levels() - 1);
         }
+        self.finished = Some(stats);
     }
 
     /// Write the observation of the current state into `obs`.

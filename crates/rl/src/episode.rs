@@ -44,6 +44,55 @@ impl EpisodeAccum {
         self.term_sums.clear();
         self.term_sums.resize(n_terms, 0.0);
     }
+
+    /// Record one control step: horizontal base speed (m/s), mean sum|tau*qd| (W), whether the
+    /// goal region was reached, and the step's weighted reward per term.
+    pub fn push(&mut self, speed_mps: f32, abs_power_w: f32, reached: bool, per_term: &[f32]) {
+        self.steps += 1;
+        self.speed_sum += speed_mps as f64;
+        self.abs_power_sum += abs_power_w as f64;
+        self.reached |= reached;
+        for (s, r) in self.term_sums.iter_mut().zip(per_term) {
+            *s += r;
+        }
+    }
+
+    /// The episode's statistics, given how it ended and the final state.
+    pub fn finish(&self, end: EpisodeEnd, dt_s: f32) -> EpisodeStats {
+        let steps = self.steps.max(1) as f64;
+        let duration_s = self.steps as f32 * dt_s;
+        let counts = !matches!(end.reason, EndReason::Fall | EndReason::NonFinite);
+        EpisodeStats {
+            kind_index: end.kind_index,
+            level: end.level,
+            reason: end.reason,
+            success: self.reached && counts,
+            duration_s,
+            mean_speed_mps: (self.speed_sum / steps) as f32,
+            climb_rate_mps: if duration_s > 0.0 { (end.end_z - self.start_z) / duration_s } else { 0.0 },
+            pos_error_m: end.pos_error_m,
+            heading_error_rad: end.heading_error_rad,
+            mean_power_w: (self.abs_power_sum / steps) as f32,
+            term_sums: self.term_sums.clone(),
+        }
+    }
+}
+
+/// How and where an episode ended.
+#[derive(Clone, Copy, Debug)]
+pub struct EpisodeEnd {
+    /// Why.
+    pub reason: EndReason,
+    /// Terrain type index.
+    pub kind_index: usize,
+    /// Level index.
+    pub level: usize,
+    /// Final base height, m.
+    pub end_z: f32,
+    /// Final horizontal distance to the goal, m.
+    pub pos_error_m: f32,
+    /// Final |yaw error|, rad.
+    pub heading_error_rad: f32,
 }
 
 /// A finished episode.
@@ -71,4 +120,43 @@ pub struct EpisodeStats {
     pub mean_power_w: f32,
     /// Weighted reward sums per active term.
     pub term_sums: Vec<f32>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn end(reason: EndReason, end_z: f32) -> EpisodeEnd {
+        EpisodeEnd { reason, kind_index: 0, level: 2, end_z, pos_error_m: 0.1, heading_error_rad: 0.2 }
+    }
+
+    #[test]
+    fn a_known_climb_gives_its_climb_rate_and_speed() {
+        // 100 steps of 20 ms = 2 s, from z = 0.30 to z = 1.10: 0.4 m/s up; speed 0.6 m/s throughout.
+        let mut a = EpisodeAccum::default();
+        a.reset(1, 0.30);
+        for i in 0..100 {
+            a.push(0.6, 50.0 + (i % 2) as f32 * 20.0, i == 80, &[0.5]);
+        }
+        let s = a.finish(end(EndReason::Success, 1.10), 0.02);
+        assert!((s.duration_s - 2.0).abs() < 1e-5);
+        assert!((s.climb_rate_mps - 0.4).abs() < 1e-5);
+        assert!((s.mean_speed_mps - 0.6).abs() < 1e-5);
+        assert!((s.mean_power_w - 60.0).abs() < 1e-4);
+        assert!((s.term_sums[0] - 50.0).abs() < 1e-3);
+        assert!(s.success);
+    }
+
+    #[test]
+    fn a_fall_after_reaching_the_goal_is_not_a_success() {
+        let mut a = EpisodeAccum::default();
+        a.reset(0, 0.3);
+        a.push(0.0, 0.0, true, &[]);
+        assert!(!a.finish(end(EndReason::Fall, 0.1), 0.02).success);
+        assert!(a.finish(end(EndReason::TimeOut, 0.3), 0.02).success);
+        let mut b = EpisodeAccum::default();
+        b.reset(0, 0.3);
+        b.push(0.0, 0.0, false, &[]);
+        assert!(!b.finish(end(EndReason::TimeOut, 0.3), 0.02).success);
+    }
 }

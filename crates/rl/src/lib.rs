@@ -9,6 +9,7 @@ pub mod env;
 pub mod episode;
 pub mod error;
 pub mod geom;
+pub mod metrics;
 pub mod obs;
 pub mod reward;
 pub mod vec_env;

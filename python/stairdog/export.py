@@ -18,7 +18,9 @@ import contextlib
 import dataclasses
 import io
 import json
+import logging
 import sys
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -94,8 +96,11 @@ def export_onnx(source: str | Path, out: str | Path, verify: bool = True) -> dic
     tmp = out.with_name(f".{out.name}.export-tmp")
     log = io.StringIO()
     try:
-        # The exporter narrates each pass on stdout; keep it unless something fails.
-        with contextlib.redirect_stdout(log):
+        # The exporter narrates each pass on stdout and warns about optional packages (torchvision)
+        # and its own deprecations; keep all that out of the way unless something fails.
+        quiet = logging.getLogger("torch.onnx._internal.exporter._registration")
+        with contextlib.redirect_stdout(log), warnings.catch_warnings(), _level(quiet, logging.ERROR):
+            warnings.simplefilter("ignore", FutureWarning)
             torch.onnx.export(
                 policy,
                 (dummy,),
@@ -122,6 +127,16 @@ def export_onnx(source: str | Path, out: str | Path, verify: bool = True) -> dic
     if verify:
         meta["verify_max_abs_diff"] = max_abs_diff(out, policy, meta["obs_dim"])
     return meta
+
+
+@contextlib.contextmanager
+def _level(logger: logging.Logger, level: int):
+    old = logger.level
+    logger.setLevel(level)
+    try:
+        yield
+    finally:
+        logger.setLevel(old)
 
 
 def max_abs_diff(onnx_path: Path, policy: torch.nn.Module, obs_dim: int, batch: int = 64, seed: int = 0) -> float:

@@ -25,7 +25,7 @@ from typing import Any, Callable
 import torch
 
 from stairdog.config import ConfigError, RunnerCfg, load_config, resolved_config_text
-from stairdog.runner import Trainer
+from stairdog.runner import EXIT_INTERRUPTED, Trainer  # noqa: F401 (EXIT_INTERRUPTED is part of the CLI)
 from stairdog.runs import CheckpointError, RunDir, RunError, atomic_write_text, load_checkpoint
 
 EnvFactory = Callable[..., Any]

@@ -14,17 +14,26 @@ pub struct Pose {
 
 impl Pose {
     /// The identity placement.
-    pub const IDENTITY: Pose = Pose { translation: [0.0; 3], rotation: [0.0, 0.0, 0.0, 1.0] };
+    pub const IDENTITY: Pose = Pose {
+        translation: [0.0; 3],
+        rotation: [0.0, 0.0, 0.0, 1.0],
+    };
 
     /// A pure translation.
     pub fn from_translation(t: [f32; 3]) -> Self {
-        Pose { translation: t, rotation: [0.0, 0.0, 0.0, 1.0] }
+        Pose {
+            translation: t,
+            rotation: [0.0, 0.0, 0.0, 1.0],
+        }
     }
 
     /// A translation followed by a rotation of `yaw_rad` about +z.
     pub fn from_translation_yaw(t: [f32; 3], yaw_rad: f32) -> Self {
         let (s, c) = (0.5 * yaw_rad).sin_cos();
-        Pose { translation: t, rotation: [0.0, 0.0, s, c] }
+        Pose {
+            translation: t,
+            rotation: [0.0, 0.0, s, c],
+        }
     }
 }
 

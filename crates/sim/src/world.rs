@@ -1,0 +1,357 @@
+//! One world: a Go2, a terrain, the PD actuators and the control-step loop.
+
+use std::sync::Arc;
+
+use rapier3d::math::Vector;
+use stairdog_terrain::Pose;
+
+use crate::actuator::Actuator;
+use crate::cfg::SimCfg;
+use crate::contacts::ContactAccumulator;
+use crate::frames::from_rapier;
+use crate::model::{NUM_BODIES, NUM_JOINTS, RobotModel};
+use crate::physics::Physics;
+use crate::state::{Contacts, ResetState, RobotState, StepStatus};
+use crate::terrain_shapes::TerrainShapes;
+
+/// Base height of a new world, metres: the default pose's feet hang about 7 cm above z = 0.
+const INITIAL_BASE_HEIGHT_M: f32 = 0.4;
+
+/// One robot on one terrain. A new world holds the robot at rest in its default pose, base
+/// 0.4 m above the origin, and no terrain: call [`World::set_terrain`] and [`World::reset`].
+pub struct World {
+    model: Arc<RobotModel>,
+    cfg: SimCfg,
+    actuator: Actuator,
+    terrain: Option<Arc<TerrainShapes>>,
+    physics: Physics,
+    targets: [f32; NUM_JOINTS],
+    feedforward: [f32; NUM_JOINTS],
+    state: RobotState,
+    scratch: StepScratch,
+}
+
+/// Per-control-step working values, kept so the step loop allocates nothing.
+#[derive(Default)]
+struct StepScratch {
+    q: [f32; NUM_JOINTS],
+    qd: [f32; NUM_JOINTS],
+    qd_start: [f32; NUM_JOINTS],
+    tau: [f32; NUM_JOINTS],
+    body_torque: [Vector; NUM_BODIES],
+    power_w: f32,
+    abs_power_w: f32,
+    tau_sq: f32,
+    contacts: ContactAccumulator,
+}
+
+impl World {
+    /// A world with `model` and the settings of `cfg`.
+    ///
+    /// # Panics
+    /// If `cfg` fails [`SimCfg::validate`]: check configs when loading them.
+    pub fn new(model: Arc<RobotModel>, cfg: &SimCfg) -> World {
+        if let Err(e) = cfg.validate() {
+            panic!("World::new: {e}");
+        }
+        let physics = Physics::new(&model, cfg, None);
+        let mut world = World {
+            actuator: Actuator::new(cfg, model.effort_limits()),
+            cfg: cfg.clone(),
+            terrain: None,
+            physics,
+            targets: model.default_pose(),
+            feedforward: [0.0; NUM_JOINTS],
+            state: RobotState::default(),
+            scratch: StepScratch::default(),
+            model,
+        };
+        let start = ResetState::standing(&world.model, [0.0, 0.0, INITIAL_BASE_HEIGHT_M]);
+        world.reset(&start);
+        world
+    }
+
+    /// Replaces all static colliders with `terrain`'s (shared, not copied). The robot keeps its
+    /// pose, velocities and targets (a world stopped on a non-finite value is put back in its
+    /// initial pose instead); contact history starts afresh. Allocates: call it at episode reset.
+    pub fn set_terrain(&mut self, terrain: &Arc<TerrainShapes>) {
+        self.terrain = Some(terrain.clone());
+        let keep = if self.state.non_finite {
+            ResetState::standing(&self.model, [0.0, 0.0, INITIAL_BASE_HEIGHT_M])
+        } else {
+            ResetState::from(&self.state)
+        };
+        self.rebuild(&keep);
+    }
+
+    /// Puts the robot exactly in state `s`: reading the state back gives these numbers
+    /// (a quaternion more than 1e-6 from unit length is normalised first). The joint targets
+    /// become `s.q`, feed-forward torques zero, and the non-finite flag is cleared. The Rapier
+    /// world is rebuilt, so no contact or solver history survives: a reset world evolves
+    /// exactly like a new one reset to the same state. A non-finite `s` leaves the world
+    /// flagged non-finite instead.
+    pub fn reset(&mut self, s: &ResetState) {
+        if !s.is_finite() {
+            self.state.non_finite = true;
+            return;
+        }
+        let mut s = *s;
+        let norm_sq: f32 = s.base_quat.iter().map(|v| v * v).sum();
+        if (norm_sq.sqrt() - 1.0).abs() > 1e-6 {
+            let n = norm_sq.sqrt();
+            s.base_quat = s.base_quat.map(|v| v / n);
+        }
+        self.targets = s.q;
+        self.feedforward = [0.0; NUM_JOINTS];
+        self.rebuild(&s);
+    }
+
+    /// Sets the PD position targets, rad, in [`JOINT_NAMES`](crate::JOINT_NAMES) order. A
+    /// non-finite target stops the world at the next step.
+    pub fn set_joint_targets(&mut self, q: &[f32; NUM_JOINTS]) {
+        self.targets = *q;
+    }
+
+    /// Sets torques (N m) added to the PD torque before the motor limits; zero after a reset.
+    pub fn set_feedforward_torques(&mut self, tau: &[f32; NUM_JOINTS]) {
+        self.feedforward = *tau;
+    }
+
+    /// The PD position targets, rad.
+    pub fn joint_targets(&self) -> &[f32; NUM_JOINTS] {
+        &self.targets
+    }
+
+    /// One control step: `decimation` physics steps, each evaluating the PD law on the current
+    /// joint state and applying the clipped torques. Allocates nothing of its own.
+    pub fn step(&mut self) -> StepStatus {
+        if !self.begin_control_step() {
+            return StepStatus::NonFinite;
+        }
+        for _ in 0..self.cfg.decimation {
+            self.apply_torques();
+            self.physics.world.step();
+            if !self.end_physics_step() {
+                return StepStatus::NonFinite;
+            }
+        }
+        self.end_control_step();
+        StepStatus::Ok
+    }
+
+    /// The state after the last step or reset.
+    pub fn state(&self) -> &RobotState {
+        &self.state
+    }
+
+    /// World pose of every merged body, named after its URDF link, base first.
+    pub fn link_poses(&self) -> impl Iterator<Item = (&str, Pose)> {
+        self.model
+            .links()
+            .iter()
+            .enumerate()
+            .map(|(b, l)| (l.name.as_str(), from_rapier(&self.physics.body_pose(b))))
+    }
+
+    /// `diag(M^-1)` of the 12 joints at the current configuration, 1/(kg m^2): the joint
+    /// acceleration per N m of torque on that joint alone, base free. For choosing gains:
+    /// explicit PD chatters once `kd * dt_s * diag(M^-1)` exceeds about 2.
+    pub fn joint_inverse_inertia(&mut self) -> [f32; NUM_JOINTS] {
+        self.physics.joint_inverse_inertia()
+    }
+
+    /// The robot model.
+    pub fn model(&self) -> &Arc<RobotModel> {
+        &self.model
+    }
+
+    /// The settings this world was built with.
+    pub fn cfg(&self) -> &SimCfg {
+        &self.cfg
+    }
+
+    /// The actuator model (PD law and torque limits).
+    pub fn actuator(&self) -> &Actuator {
+        &self.actuator
+    }
+
+    /// The terrain, if one was set.
+    pub fn terrain(&self) -> Option<&Arc<TerrainShapes>> {
+        self.terrain.as_ref()
+    }
+
+    /// A fresh Rapier world in state `s` (finite), with the state fields refreshed.
+    fn rebuild(&mut self, s: &ResetState) {
+        self.physics = Physics::new(&self.model, &self.cfg, self.terrain.as_deref());
+        self.physics.set_state(s);
+        self.state = RobotState {
+            q: s.q,
+            qd: s.qd,
+            contact: Contacts::default(),
+            ..RobotState::default()
+        };
+        self.refresh_kinematics();
+    }
+
+    /// Starts a control step; false (and nothing done) if the world is stopped or an input is
+    /// not finite.
+    fn begin_control_step(&mut self) -> bool {
+        if self.state.non_finite {
+            return false;
+        }
+        if !self
+            .targets
+            .iter()
+            .chain(&self.feedforward)
+            .all(|v| v.is_finite())
+        {
+            self.state.non_finite = true;
+            return false;
+        }
+        let s = &mut self.scratch;
+        self.physics.read_joints(&mut s.q, &mut s.qd);
+        s.qd_start = s.qd;
+        s.power_w = 0.0;
+        s.abs_power_w = 0.0;
+        s.tau_sq = 0.0;
+        s.contacts.clear();
+        true
+    }
+
+    /// PD torques from the current joint state, applied for the next physics step.
+    fn apply_torques(&mut self) {
+        self.compute_torques();
+        self.physics.set_body_torques(&self.scratch.body_torque);
+    }
+
+    fn compute_torques(&mut self) {
+        let s = &mut self.scratch;
+        for j in 0..NUM_JOINTS {
+            s.tau[j] =
+                self.actuator
+                    .torque(j, self.targets[j], s.q[j], s.qd[j], self.feedforward[j]);
+        }
+        self.physics.body_torques(&s.tau, &mut s.body_torque);
+    }
+
+    /// Reads the joint state a physics step produced and accumulates power and contacts;
+    /// false (world stopped) if the state is no longer finite.
+    fn end_physics_step(&mut self) -> bool {
+        if !self.physics.is_finite() {
+            self.state.non_finite = true;
+            return false;
+        }
+        let s = &mut self.scratch;
+        self.physics.read_joints(&mut s.q, &mut s.qd);
+        for j in 0..NUM_JOINTS {
+            let p = s.tau[j] * s.qd[j];
+            s.power_w += p;
+            s.abs_power_w += p.abs();
+            s.tau_sq += s.tau[j] * s.tau[j];
+        }
+        let w = &self.physics.world;
+        s.contacts
+            .add_step(&w.narrow_phase, &w.colliders, self.cfg.dt_s);
+        true
+    }
+
+    fn end_control_step(&mut self) {
+        let s = &self.scratch;
+        let n = self.cfg.decimation as f32;
+        let control_dt = self.cfg.control_dt_s();
+        self.state.q = s.q;
+        self.state.qd = s.qd;
+        self.state.tau = s.tau;
+        self.state.qdd = std::array::from_fn(|j| (s.qd[j] - s.qd_start[j]) / control_dt);
+        self.state.power_w = s.power_w / n;
+        self.state.abs_power_w = s.abs_power_w / n;
+        self.state.tau_sq = s.tau_sq / n;
+        self.state.contact = s.contacts.mean();
+        self.refresh_kinematics();
+    }
+
+    /// Base pose and velocities, gravity direction and feet from the physics state.
+    fn refresh_kinematics(&mut self) {
+        let base = self.physics.base_pose();
+        let (lin, ang) = self.physics.base_velocity();
+        let to_body = base.rotation.conjugate();
+        let st = &mut self.state;
+        st.base_pos = base.translation.into();
+        st.base_quat = base.rotation.to_array();
+        st.lin_vel_w = lin.into();
+        st.ang_vel_w = ang.into();
+        st.lin_vel_b = (to_body * lin).into();
+        st.ang_vel_b = (to_body * ang).into();
+        st.gravity_b = (to_body * -Vector::Z).into();
+        for (leg, foot) in self.model.feet().iter().enumerate() {
+            st.foot_pos[leg] = self
+                .physics
+                .body_pose(foot.body)
+                .transform_point(Vector::from(foot.centre_m))
+                .into();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::alloc_count;
+    use crate::fixtures;
+
+    fn standing_world() -> World {
+        let model = RobotModel::go2().unwrap();
+        let mut w = World::new(model.clone(), &SimCfg::default());
+        w.set_terrain(&TerrainShapes::new(&fixtures::flat_ground()).unwrap());
+        w.reset(&ResetState::standing(&model, [0.0, 0.0, 0.34]));
+        w
+    }
+
+    /// The step loop allocates nothing of its own. Rapier does, and is left out of the count:
+    /// `PhysicsWorld::step` (multibody LU factorisations, solver workspaces) and its change list
+    /// of the bodies whose torques are set.
+    #[test]
+    fn step_loop_allocates_nothing_outside_rapier() {
+        let mut w = standing_world();
+        let mut twin = standing_world();
+        for _ in 0..10 {
+            w.step();
+            twin.step();
+        }
+        let (mut ours, mut rapier) = (0, 0);
+        for _ in 0..10 {
+            ours += alloc_count::count(|| assert!(w.begin_control_step()));
+            for _ in 0..w.cfg.decimation {
+                ours += alloc_count::count(|| w.compute_torques());
+                rapier += alloc_count::count(|| w.physics.set_body_torques(&w.scratch.body_torque));
+                rapier += alloc_count::count(|| w.physics.world.step());
+                ours += alloc_count::count(|| assert!(w.end_physics_step()));
+            }
+            ours += alloc_count::count(|| w.end_control_step());
+            assert_eq!(twin.step(), StepStatus::Ok);
+        }
+        assert_eq!(ours, 0);
+        eprintln!(
+            "Rapier allocations per physics step: {}",
+            rapier as f32 / 40.0
+        );
+        // The manual loop above is exactly `step`.
+        assert_eq!(w.state(), twin.state());
+    }
+
+    #[test]
+    fn nan_target_stops_the_world_until_reset() {
+        let mut w = standing_world();
+        let mut q = w.model().default_pose();
+        q[4] = f32::NAN;
+        w.set_joint_targets(&q);
+        assert_eq!(w.step(), StepStatus::NonFinite);
+        assert!(w.state().non_finite);
+        w.set_joint_targets(&w.model().default_pose());
+        assert_eq!(w.step(), StepStatus::NonFinite, "stays stopped until reset");
+        let model = w.model().clone();
+        w.reset(&ResetState::standing(&model, [0.0, 0.0, 0.34]));
+        assert!(!w.state().non_finite);
+        assert_eq!(w.step(), StepStatus::Ok);
+    }
+}

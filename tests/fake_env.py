@@ -173,6 +173,27 @@ class FakeVecEnv:
         obs[:, o : o + s] += (self.levels[:, None] * 0.02).astype(np.float32)
 
 
+class ScriptedEnv(FakeVecEnv):
+    """Fake env whose terminated/truncated flags follow a script and which records what it got."""
+
+    def __init__(self, *args, script=None, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.script = list(script or [])
+        self.seen_actions: list[np.ndarray] = []
+        self.last_obs: np.ndarray | None = None
+
+    def step_into(self, actions, obs, rew, terminated, truncated):
+        self.seen_actions.append(actions.copy())
+        self.seen_flags = actions.flags.c_contiguous, actions.dtype
+        info = super().step_into(actions, obs, rew, terminated, truncated)
+        if self.script:
+            term, trunc = self.script.pop(0)
+            terminated[:] = term
+            truncated[:] = trunc
+        self.last_obs = obs.copy()
+        return info
+
+
 def _check_array(name: str, a, dtype, shape, out: bool = False) -> None:
     if not isinstance(a, np.ndarray):
         raise TypeError(f"{name} must be a numpy array, got {type(a).__name__}")

@@ -8,31 +8,10 @@ import pytest
 import torch
 
 from conftest import STAGE1
-from fake_env import FakeVecEnv
+from fake_env import FakeVecEnv, ScriptedEnv
 from stairdog.config import PpoCfg
 from stairdog.envs import HEIGHT_MAP, PROPRIO, RslEnvAdapter
 from stairdog.models import build_algorithm
-
-
-class ScriptedEnv(FakeVecEnv):
-    """Fake env whose terminated/truncated flags follow a script and which records what it got."""
-
-    def __init__(self, *args, script=None, **kwargs):
-        super().__init__(*args, **kwargs)
-        self.script = list(script or [])
-        self.seen_actions: list[np.ndarray] = []
-        self.last_obs: np.ndarray | None = None
-
-    def step_into(self, actions, obs, rew, terminated, truncated):
-        self.seen_actions.append(actions.copy())
-        self.seen_flags = actions.flags.c_contiguous, actions.dtype
-        info = super().step_into(actions, obs, rew, terminated, truncated)
-        if self.script:
-            term, trunc = self.script.pop(0)
-            terminated[:] = term
-            truncated[:] = trunc
-        self.last_obs = obs.copy()
-        return info
 
 
 def adapter(env_cls=FakeVecEnv, n=4, **kw) -> RslEnvAdapter:

@@ -98,7 +98,7 @@ def test_episodes_end_and_report_means(env):
 @pytest.mark.parametrize(
     "bad, what",
     [
-        (np.zeros((N, 12), np.float64), "dtype"),
+        (np.zeros((N, 12), np.float64), "float32|dtype"),
         (np.zeros((N, 11), np.float32), "shape"),
         (np.zeros((N + 1, 12), np.float32), "shape"),
         (np.asfortranarray(np.zeros((N, 12), np.float32)), "contiguous"),

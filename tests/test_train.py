@@ -99,14 +99,10 @@ def test_resume_restores_weights_and_optimizer(tiny_config, make_env, tmp_path):
     assert train.main(["--config", str(tiny_config), "--run-name", "w"], make_env=make_env) == 0
     run = tmp_path / "runs" / "w"
     _, ckpt = load_checkpoint(run)
-    got = {}
-
-    def grab(trainer):
-        got["resumed_from"] = trainer  # inspected below
-
-    # Resume with nothing left to do: the trainer is built and loaded, then returns at once.
-    rc = train.main(["--resume", "w", "--runs-dir", str(tmp_path / "runs")], make_env=make_env, on_iteration=grab)
-    assert rc == 0 and not got  # already at max_iterations
+    ran = []
+    # A run already at max_iterations, found by name under --runs-dir: loads, then does nothing.
+    rc = train.main(["--resume", "w", "--runs-dir", str(tmp_path / "runs")], make_env=make_env, on_iteration=ran.append)
+    assert rc == 0 and not ran and iterations(run) == [1, 2]
 
     from stairdog.runner import Trainer
 

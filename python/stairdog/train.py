@@ -19,7 +19,6 @@ import dataclasses
 import os
 import sys
 import time
-from pathlib import Path
 from typing import Any, Callable
 
 import torch

@@ -8,26 +8,45 @@ use stairdog_rl::{EnvError, StepInfo};
 
 fn to_py(e: EnvError) -> PyErr {
     match e {
-        EnvError::BadLength { .. } | EnvError::NonFiniteAction { .. } | EnvError::Config(_) => PyValueError::new_err(e.to_string()),
+        EnvError::BadLength { .. } | EnvError::NonFiniteAction { .. } | EnvError::Config(_) => {
+            PyValueError::new_err(e.to_string())
+        }
         _ => PyRuntimeError::new_err(e.to_string()),
     }
 }
 
 /// Check that `obj` is a C-contiguous numpy array of `T` with `shape`; a ValueError names what
 /// was expected otherwise.
-fn typed<'py, T: numpy::Element>(obj: &Bound<'py, PyAny>, name: &str, dtype: &str, shape: &[usize]) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
+fn typed<'py, T: numpy::Element>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+    dtype: &str,
+    shape: &[usize],
+) -> PyResult<Bound<'py, PyArrayDyn<T>>> {
     let arr = obj.cast::<PyArrayDyn<T>>().map_err(|_| {
         let got = obj
             .getattr("dtype")
             .map(|d| d.to_string())
-            .unwrap_or_else(|_| obj.get_type().name().map(|n| n.to_string()).unwrap_or_default());
-        PyValueError::new_err(format!("{name} must be a numpy array of {dtype} with shape {shape:?}, got {got}"))
+            .unwrap_or_else(|_| {
+                obj.get_type()
+                    .name()
+                    .map(|n| n.to_string())
+                    .unwrap_or_default()
+            });
+        PyValueError::new_err(format!(
+            "{name} must be a numpy array of {dtype} with shape {shape:?}, got {got}"
+        ))
     })?;
     if arr.shape() != shape {
-        return Err(PyValueError::new_err(format!("{name} must have shape {shape:?}, got {:?}", arr.shape())));
+        return Err(PyValueError::new_err(format!(
+            "{name} must have shape {shape:?}, got {:?}",
+            arr.shape()
+        )));
     }
     if !arr.is_c_contiguous() {
-        return Err(PyValueError::new_err(format!("{name} must be C-contiguous (use numpy.ascontiguousarray)")));
+        return Err(PyValueError::new_err(format!(
+            "{name} must be C-contiguous (use numpy.ascontiguousarray)"
+        )));
     }
     Ok(arr.clone())
 }
@@ -43,10 +62,19 @@ struct VecEnv {
 impl VecEnv {
     #[new]
     #[pyo3(signature = (config, num_envs, seed = 0, threads = 0))]
-    fn new(py: Python<'_>, config: std::path::PathBuf, num_envs: usize, seed: u64, threads: usize) -> PyResult<Self> {
-        let cfg = stairdog_rl::load_config(&config).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    fn new(
+        py: Python<'_>,
+        config: std::path::PathBuf,
+        num_envs: usize,
+        seed: u64,
+        threads: usize,
+    ) -> PyResult<Self> {
+        let cfg =
+            stairdog_rl::load_config(&config).map_err(|e| PyValueError::new_err(e.to_string()))?;
         let config_toml = cfg.to_toml();
-        let inner = py.detach(|| stairdog_rl::VecEnv::new(cfg, num_envs, seed, threads)).map_err(to_py)?;
+        let inner = py
+            .detach(|| stairdog_rl::VecEnv::new(cfg, num_envs, seed, threads))
+            .map_err(to_py)?;
         Ok(VecEnv { inner, config_toml })
     }
 
@@ -77,7 +105,12 @@ impl VecEnv {
     }
     #[getter]
     fn obs_layout(&self) -> Vec<(&'static str, usize, usize)> {
-        self.inner.layout().segments().iter().map(|s| (s.name, s.offset, s.size)).collect()
+        self.inner
+            .layout()
+            .segments()
+            .iter()
+            .map(|s| (s.name, s.offset, s.size))
+            .collect()
     }
     #[getter]
     fn step_dt(&self) -> f32 {
@@ -131,13 +164,26 @@ impl VecEnv {
         &mut self,
         py: Python<'py>,
         actions: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyArray2<f32>>, Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyArray1<bool>>, Bound<'py, PyDict>)> {
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f32>>,
+        Bound<'py, PyArray1<f32>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyArray1<bool>>,
+        Bound<'py, PyDict>,
+    )> {
         let n = self.inner.num_envs();
         let obs = PyArray2::<f32>::zeros(py, [n, self.inner.obs_dim()], false);
         let rew = PyArray1::<f32>::zeros(py, [n], false);
         let term = PyArray1::<bool>::zeros(py, [n], false);
         let trunc = PyArray1::<bool>::zeros(py, [n], false);
-        let info = self.step_into(py, actions, obs.as_any(), rew.as_any(), term.as_any(), trunc.as_any())?;
+        let info = self.step_into(
+            py,
+            actions,
+            obs.as_any(),
+            rew.as_any(),
+            term.as_any(),
+            trunc.as_any(),
+        )?;
         Ok((obs, rew, term, trunc, info))
     }
 
@@ -160,8 +206,15 @@ impl VecEnv {
         let tr = typed::<bool>(truncated, "truncated", "bool", &[n])?;
         let info = {
             let a = a.readonly();
-            let (mut o, mut r, mut te, mut tr) = (o.readwrite(), r.readwrite(), te.readwrite(), tr.readwrite());
-            let (a, o, r, te, tr) = (a.as_slice()?, o.as_slice_mut()?, r.as_slice_mut()?, te.as_slice_mut()?, tr.as_slice_mut()?);
+            let (mut o, mut r, mut te, mut tr) =
+                (o.readwrite(), r.readwrite(), te.readwrite(), tr.readwrite());
+            let (a, o, r, te, tr) = (
+                a.as_slice()?,
+                o.as_slice_mut()?,
+                r.as_slice_mut()?,
+                te.as_slice_mut()?,
+                tr.as_slice_mut()?,
+            );
             let inner = &mut self.inner;
             py.detach(|| inner.step(a, o, r, te, tr)).map_err(to_py)?
         };
@@ -169,7 +222,11 @@ impl VecEnv {
     }
 }
 
-fn info_dict<'py>(py: Python<'py>, info: &StepInfo, names: &[&str]) -> PyResult<Bound<'py, PyDict>> {
+fn info_dict<'py>(
+    py: Python<'py>,
+    info: &StepInfo,
+    names: &[&str],
+) -> PyResult<Bound<'py, PyDict>> {
     let ep = PyDict::new(py);
     ep.set_item("count", info.count)?;
     if info.count > 0 {

@@ -29,16 +29,36 @@ impl TerrainBank {
     /// Training bank: every kind of `task.terrains` x `curriculum.num_levels` training levels x
     /// `task.variants_per_level` seeds.
     pub fn training(cfg: &EnvCfg, seed: u64) -> Result<Self, EnvError> {
-        let levels: Vec<LevelSpec> = (0..cfg.curriculum.num_levels).map(|level| LevelSpec::Train { level }).collect();
-        Self::build(cfg, &cfg.task.terrains, &levels, cfg.task.variants_per_level, seed)
+        let levels: Vec<LevelSpec> = (0..cfg.curriculum.num_levels)
+            .map(|level| LevelSpec::Train { level })
+            .collect();
+        Self::build(
+            cfg,
+            &cfg.task.terrains,
+            &levels,
+            cfg.task.variants_per_level,
+            seed,
+        )
     }
 
     /// Bank of one level per kind (e.g. one test level), `variants` seeds each.
-    pub fn single(cfg: &EnvCfg, kind: TerrainKind, spec: LevelSpec, variants: usize, seed: u64) -> Result<Self, EnvError> {
+    pub fn single(
+        cfg: &EnvCfg,
+        kind: TerrainKind,
+        spec: LevelSpec,
+        variants: usize,
+        seed: u64,
+    ) -> Result<Self, EnvError> {
         Self::build(cfg, &[kind], &[spec], variants, seed)
     }
 
-    fn build(cfg: &EnvCfg, kinds: &[TerrainKind], levels: &[LevelSpec], variants: usize, seed: u64) -> Result<Self, EnvError> {
+    fn build(
+        cfg: &EnvCfg,
+        kinds: &[TerrainKind],
+        levels: &[LevelSpec],
+        variants: usize,
+        seed: u64,
+    ) -> Result<Self, EnvError> {
         let mut slots = Vec::with_capacity(kinds.len());
         for (ki, &kind) in kinds.iter().enumerate() {
             let mut per_level = Vec::with_capacity(levels.len());
@@ -46,15 +66,25 @@ impl TerrainBank {
                 let mut per_variant = Vec::with_capacity(variants);
                 for v in 0..variants {
                     let s = seed_for(seed, ki, li, v);
-                    let terrain = generate(kind, spec, &cfg.terrain, s).map_err(|e| EnvError::Terrain(format!("{kind} {spec:?}: {e}")))?;
-                    let shapes = TerrainShapes::new(&terrain.pieces).map_err(|e| EnvError::Sim(e.to_string()))?;
-                    per_variant.push(Arc::new(TerrainSlot { terrain, shapes, kind_index: ki, level: li }));
+                    let terrain = generate(kind, spec, &cfg.terrain, s)
+                        .map_err(|e| EnvError::Terrain(format!("{kind} {spec:?}: {e}")))?;
+                    let shapes = TerrainShapes::new(&terrain.pieces)
+                        .map_err(|e| EnvError::Sim(e.to_string()))?;
+                    per_variant.push(Arc::new(TerrainSlot {
+                        terrain,
+                        shapes,
+                        kind_index: ki,
+                        level: li,
+                    }));
                 }
                 per_level.push(per_variant);
             }
             slots.push(per_level);
         }
-        Ok(TerrainBank { kinds: kinds.to_vec(), slots })
+        Ok(TerrainBank {
+            kinds: kinds.to_vec(),
+            slots,
+        })
     }
 
     /// Terrain kinds in bank order.
@@ -69,7 +99,11 @@ impl TerrainBank {
 
     /// Number of variants per level.
     pub fn num_variants(&self) -> usize {
-        self.slots.first().and_then(|l| l.first()).map(|v| v.len()).unwrap_or(0)
+        self.slots
+            .first()
+            .and_then(|l| l.first())
+            .map(|v| v.len())
+            .unwrap_or(0)
     }
 
     /// The slot `[kind][level][variant]`.

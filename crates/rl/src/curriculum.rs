@@ -21,7 +21,12 @@ pub struct CurriculumCfg {
 
 impl Default for CurriculumCfg {
     fn default() -> Self {
-        CurriculumCfg { enabled: true, num_levels: 10, max_init_level: 3, demote_on_failure: true }
+        CurriculumCfg {
+            enabled: true,
+            num_levels: 10,
+            max_init_level: 3,
+            demote_on_failure: true,
+        }
     }
 }
 
@@ -38,7 +43,11 @@ impl CurriculumCfg {
     /// The first level of an env.
     pub fn initial_level(&self, rng: &mut impl Rng) -> usize {
         let hi = self.max_init_level.min(self.num_levels - 1);
-        if self.enabled { rng.random_range(0..=hi) } else { rng.random_range(0..self.num_levels) }
+        if self.enabled {
+            rng.random_range(0..=hi)
+        } else {
+            rng.random_range(0..self.num_levels)
+        }
     }
 
     /// The level after an episode on `level` ended with `outcome`.
@@ -48,7 +57,11 @@ impl CurriculumCfg {
         }
         let last = self.num_levels - 1;
         if outcome.success {
-            if level >= last { rng.random_range(0..self.num_levels) } else { level + 1 }
+            if level >= last {
+                rng.random_range(0..self.num_levels)
+            } else {
+                level + 1
+            }
         } else if outcome.fell || self.demote_on_failure {
             level.saturating_sub(1)
         } else {
@@ -63,9 +76,18 @@ mod tests {
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
-    const WIN: Outcome = Outcome { success: true, fell: false };
-    const LOSE: Outcome = Outcome { success: false, fell: false };
-    const FALL: Outcome = Outcome { success: false, fell: true };
+    const WIN: Outcome = Outcome {
+        success: true,
+        fell: false,
+    };
+    const LOSE: Outcome = Outcome {
+        success: false,
+        fell: false,
+    };
+    const FALL: Outcome = Outcome {
+        success: false,
+        fell: true,
+    };
 
     #[test]
     fn success_promotes_failure_demotes() {
@@ -74,7 +96,10 @@ mod tests {
         assert_eq!(c.next_level(4, WIN, &mut r), 5);
         assert_eq!(c.next_level(4, LOSE, &mut r), 3);
         assert_eq!(c.next_level(0, LOSE, &mut r), 0);
-        let keep = CurriculumCfg { demote_on_failure: false, ..c.clone() };
+        let keep = CurriculumCfg {
+            demote_on_failure: false,
+            ..c.clone()
+        };
         assert_eq!(keep.next_level(4, LOSE, &mut r), 4);
         assert_eq!(keep.next_level(4, FALL, &mut r), 3);
     }
@@ -86,7 +111,10 @@ mod tests {
         let levels: Vec<usize> = (0..200).map(|_| c.next_level(9, WIN, &mut r)).collect();
         assert!(levels.iter().all(|&l| l < 10));
         let distinct: std::collections::BTreeSet<_> = levels.iter().collect();
-        assert!(distinct.len() >= 8, "random re-entry should cover most levels: {distinct:?}");
+        assert!(
+            distinct.len() >= 8,
+            "random re-entry should cover most levels: {distinct:?}"
+        );
     }
 
     #[test]

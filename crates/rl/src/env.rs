@@ -45,18 +45,35 @@ pub struct Shared {
 
 impl Shared {
     /// Resolve everything an env needs from the config.
-    pub fn new(cfg: EnvCfg, model: Arc<RobotModel>, bank: TerrainBank, mode: Mode) -> Result<Self, crate::EnvError> {
+    pub fn new(
+        cfg: EnvCfg,
+        model: Arc<RobotModel>,
+        bank: TerrainBank,
+        mode: Mode,
+    ) -> Result<Self, crate::EnvError> {
         let rewards = RewardTable::new(&cfg.reward)?;
         let default_q = model.default_pose();
         let mut q_soft_limits = [[0.0; 2]; 12];
         let mut qd_soft_limits = [0.0; 12];
         for j in 0..12 {
             let [lo, hi] = model.joint_limits()[j];
-            let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo) * cfg.reward.soft_joint_pos_limit);
+            let (mid, half) = (
+                0.5 * (lo + hi),
+                0.5 * (hi - lo) * cfg.reward.soft_joint_pos_limit,
+            );
             q_soft_limits[j] = [mid - half, mid + half];
             qd_soft_limits[j] = model.velocity_limits()[j] * cfg.reward.soft_joint_vel_limit;
         }
-        Ok(Shared { cfg, model, rewards, bank, default_q, q_soft_limits, qd_soft_limits, mode })
+        Ok(Shared {
+            cfg,
+            model,
+            rewards,
+            bank,
+            default_q,
+            q_soft_limits,
+            qd_soft_limits,
+            mode,
+        })
     }
 }
 
@@ -94,7 +111,11 @@ impl Env {
     pub fn new(sh: &Shared, kind_index: usize, seed: u64) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let level = match sh.mode {
-            Mode::Train => sh.cfg.curriculum.initial_level(&mut rng).min(sh.bank.num_levels() - 1),
+            Mode::Train => sh
+                .cfg
+                .curriculum
+                .initial_level(&mut rng)
+                .min(sh.bank.num_levels() - 1),
             Mode::Eval => 0,
         };
         let slot = sh.bank.get(kind_index, level, 0).clone();
@@ -106,7 +127,11 @@ impl Env {
             slot,
             kind_index,
             level,
-            goal: Pose2 { x: 0.0, y: 0.0, yaw: 0.0 },
+            goal: Pose2 {
+                x: 0.0,
+                y: 0.0,
+                yaw: 0.0,
+            },
             goal_s: 0.0,
             last_action: [0.0; 12],
             acc: EpisodeAccum::default(),
@@ -179,8 +204,14 @@ impl Env {
         };
         self.world.reset(&rs);
         // Lower the robot until its lowest foot clears the terrain by the configured gap.
-        let r = sh.model.foot_radius();
-        let gap = self.world.state().foot_pos.iter().map(|f| f[2] - r - t.height_at(f[0], f[1])).fold(f32::INFINITY, f32::min);
+        let r = sh.model.feet()[0].radius_m;
+        let gap = self
+            .world
+            .state()
+            .foot_pos
+            .iter()
+            .map(|f| f[2] - r - t.height_at(f[0], f[1]))
+            .fold(f32::INFINITY, f32::min);
         rs.base_pos[2] += sh.cfg.task.spawn_clearance_m - gap;
         self.world.reset(&rs);
         self.last_action = [0.0; 12];
@@ -204,7 +235,11 @@ impl Env {
             self.finish(sh, EndReason::NonFinite, 0.0, 0.0);
             self.reset_episode(sh);
             self.write_obs(sh, obs);
-            return StepOut { reward: 0.0, terminated: false, truncated: true };
+            return StepOut {
+                reward: 0.0,
+                terminated: false,
+                truncated: true,
+            };
         }
         let s = self.world.state();
         let t = &self.slot.terrain;
@@ -213,13 +248,15 @@ impl Env {
         let d_goal = (self.goal.x - bx).hypot(self.goal.y - by);
         let yaw_err = wrap_angle(self.goal.yaw - yaw);
         let proj = t.centerline().project(bx, by);
-        let in_goal = d_goal < cfg.task.goal_pos_tolerance_m && yaw_err.abs() < cfg.task.goal_yaw_tolerance_rad;
+        let in_goal = d_goal < cfg.task.goal_pos_tolerance_m
+            && yaw_err.abs() < cfg.task.goal_yaw_tolerance_rad;
         let c = &s.contact;
         let hips = c.hips.iter().filter(|&&x| x).count() as u32;
         let thighs = c.thighs.iter().filter(|&&x| x).count() as u32;
         let hard = hips + thighs + c.base as u32 + c.head as u32;
         let tilt_cos = -s.gravity_b[2];
-        let fell = (cfg.task.terminate_on_base_contact && (c.base || c.head)) || tilt_cos < cfg.task.max_tilt_rad.cos();
+        let fell = (cfg.task.terminate_on_base_contact && (c.base || c.head))
+            || tilt_cos < cfg.task.max_tilt_rad.cos();
         let ctx = RewardCtx {
             d_goal_m: d_goal,
             yaw_error_rad: yaw_err,
@@ -240,12 +277,23 @@ impl Env {
             calf_contacts: c.calves.iter().filter(|&&x| x).count() as u32,
             terminated: fell,
         };
-        let reward = sh.rewards.compute(&ctx, cfg.step_dt_s(), &mut self.per_term);
-        self.acc.push(s.lin_vel_w[0].hypot(s.lin_vel_w[1]), s.abs_power_w, in_goal, &self.per_term);
+        let reward = sh
+            .rewards
+            .compute(&ctx, cfg.step_dt_s(), &mut self.per_term);
+        self.acc.push(
+            s.lin_vel_w[0].hypot(s.lin_vel_w[1]),
+            s.abs_power_w,
+            in_goal,
+            &self.per_term,
+        );
         self.last_action = a;
         let timeout = self.acc.steps >= cfg.max_episode_steps();
         let stop_success = sh.mode == Mode::Eval && in_goal;
-        let out = StepOut { reward, terminated: fell, truncated: !fell && (timeout || stop_success) };
+        let out = StepOut {
+            reward,
+            terminated: fell,
+            truncated: !fell && (timeout || stop_success),
+        };
         if fell || timeout || stop_success {
             let reason = if fell {
                 EndReason::Fall
@@ -272,8 +320,15 @@ impl Env {
         };
         let stats = self.acc.finish(end, sh.cfg.step_dt_s());
         if sh.mode == Mode::Train && reason != EndReason::NonFinite {
-            let outcome = Outcome { success: stats.success, fell: reason == EndReason::Fall };
-            self.level = sh.cfg.curriculum.next_level(self.level, outcome, &mut self.rng).min(sh.bank.num_levels() - 1);
+            let outcome = Outcome {
+                success: stats.success,
+                fell: reason == EndReason::Fall,
+            };
+            self.level = sh
+                .cfg
+                .curriculum
+                .next_level(self.level, outcome, &mut self.rng)
+                .min(sh.bank.num_levels() - 1);
         }
         self.finished = Some(stats);
     }

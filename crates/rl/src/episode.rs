@@ -69,7 +69,11 @@ impl EpisodeAccum {
             success: self.reached && counts,
             duration_s,
             mean_speed_mps: (self.speed_sum / steps) as f32,
-            climb_rate_mps: if duration_s > 0.0 { (end.end_z - self.start_z) / duration_s } else { 0.0 },
+            climb_rate_mps: if duration_s > 0.0 {
+                (end.end_z - self.start_z) / duration_s
+            } else {
+                0.0
+            },
             pos_error_m: end.pos_error_m,
             heading_error_rad: end.heading_error_rad,
             mean_power_w: (self.abs_power_sum / steps) as f32,
@@ -127,7 +131,14 @@ mod tests {
     use super::*;
 
     fn end(reason: EndReason, end_z: f32) -> EpisodeEnd {
-        EpisodeEnd { reason, kind_index: 0, level: 2, end_z, pos_error_m: 0.1, heading_error_rad: 0.2 }
+        EpisodeEnd {
+            reason,
+            kind_index: 0,
+            level: 2,
+            end_z,
+            pos_error_m: 0.1,
+            heading_error_rad: 0.2,
+        }
     }
 
     #[test]

@@ -65,7 +65,10 @@ fn mean(it: impl Iterator<Item = f64>) -> f64 {
 impl LevelMetrics {
     /// Aggregate finished episodes (non-finite resets are not episodes and are skipped).
     pub fn from_episodes(eps: &[EpisodeStats]) -> Self {
-        let eps: Vec<&EpisodeStats> = eps.iter().filter(|e| e.reason != EndReason::NonFinite).collect();
+        let eps: Vec<&EpisodeStats> = eps
+            .iter()
+            .filter(|e| e.reason != EndReason::NonFinite)
+            .collect();
         let n = eps.len();
         let k = eps.iter().filter(|e| e.success).count();
         let (lo, hi) = wilson_interval(k, n);
@@ -81,7 +84,10 @@ impl LevelMetrics {
             heading_error_rad: mean(eps.iter().map(|e| e.heading_error_rad as f64)),
             mean_power_w: mean(eps.iter().map(|e| e.mean_power_w as f64)),
             falls: eps.iter().filter(|e| e.reason == EndReason::Fall).count(),
-            timeouts: eps.iter().filter(|e| e.reason == EndReason::TimeOut).count(),
+            timeouts: eps
+                .iter()
+                .filter(|e| e.reason == EndReason::TimeOut)
+                .count(),
         }
     }
 }
@@ -90,7 +96,14 @@ impl LevelMetrics {
 mod tests {
     use super::*;
 
-    fn ep(success: bool, reason: EndReason, speed: f32, climb: f32, pos: f32, power: f32) -> EpisodeStats {
+    fn ep(
+        success: bool,
+        reason: EndReason,
+        speed: f32,
+        climb: f32,
+        pos: f32,
+        power: f32,
+    ) -> EpisodeStats {
         EpisodeStats {
             kind_index: 0,
             level: 0,
@@ -110,9 +123,16 @@ mod tests {
     fn wilson_interval_matches_reference_values() {
         // 8/10: the textbook Wilson 95% interval is [0.4902, 0.9433].
         let (lo, hi) = wilson_interval(8, 10);
-        assert!((lo - 0.4902).abs() < 1e-3 && (hi - 0.9433).abs() < 1e-3, "{lo} {hi}");
+        assert!(
+            (lo - 0.4902).abs() < 1e-3 && (hi - 0.9433).abs() < 1e-3,
+            "{lo} {hi}"
+        );
         let (lo, hi) = wilson_interval(300, 300);
-        assert!(hi == 1.0 && lo > 0.98);
+        // all successes: upper end 1, lower end n / (n + z^2) = 0.98736
+        assert!(
+            (hi - 1.0).abs() < 1e-12 && (lo - 300.0 / (300.0 + 1.959964f64.powi(2))).abs() < 1e-6,
+            "{lo} {hi}"
+        );
     }
 
     #[test]

@@ -51,9 +51,18 @@ impl VecEnv {
     }
 
     /// A batch over an explicit terrain bank and mode (evaluation uses one test level).
-    pub fn with_bank(cfg: EnvCfg, bank: TerrainBank, mode: Mode, num_envs: usize, seed: u64, threads: usize) -> Result<Self, EnvError> {
+    pub fn with_bank(
+        cfg: EnvCfg,
+        bank: TerrainBank,
+        mode: Mode,
+        num_envs: usize,
+        seed: u64,
+        threads: usize,
+    ) -> Result<Self, EnvError> {
         if num_envs == 0 {
-            return Err(EnvError::Config(crate::ConfigError::Invalid("num_envs must be >= 1".into())));
+            return Err(EnvError::Config(crate::ConfigError::Invalid(
+                "num_envs must be >= 1".into(),
+            )));
         }
         let model = RobotModel::go2().map_err(|e| EnvError::Sim(e.to_string()))?;
         let shared = Shared::new(cfg, model, bank, mode)?;
@@ -69,7 +78,13 @@ impl VecEnv {
                 .map(|i| Env::new(&shared, i % n_kinds, env_seed(seed, i)))
                 .collect::<Vec<_>>()
         });
-        Ok(VecEnv { outs: vec![StepOut::default(); num_envs], shared, envs, pool, layout: ObsLayout::default() })
+        Ok(VecEnv {
+            outs: vec![StepOut::default(); num_envs],
+            shared,
+            envs,
+            pool,
+            layout: ObsLayout::default(),
+        })
     }
 
     /// Number of envs.
@@ -105,13 +120,22 @@ impl VecEnv {
     /// Reset every env and write the first observations.
     pub fn reset(&mut self, obs: &mut [f32]) -> Result<(), EnvError> {
         let d = self.obs_dim();
-        check_len("observations", obs.len(), self.envs.len() * d, self.envs.len(), d)?;
+        check_len(
+            "observations",
+            obs.len(),
+            self.envs.len() * d,
+            self.envs.len(),
+            d,
+        )?;
         let sh = &self.shared;
         self.pool.install(|| {
-            self.envs.par_iter_mut().zip(obs.par_chunks_mut(d)).for_each(|(e, o)| {
-                e.reset_episode(sh);
-                e.write_obs(sh, o);
-            })
+            self.envs
+                .par_iter_mut()
+                .zip(obs.par_chunks_mut(d))
+                .for_each(|(e, o)| {
+                    e.reset_episode(sh);
+                    e.write_obs(sh, o);
+                })
         });
         Ok(())
     }
@@ -134,7 +158,11 @@ impl VecEnv {
         check_len("terminated", terminated.len(), n, n, 1)?;
         check_len("truncated", truncated.len(), n, n, 1)?;
         if let Some(i) = actions.iter().position(|a| !a.is_finite()) {
-            return Err(EnvError::NonFiniteAction { env: i / 12, joint: i % 12, value: actions[i] });
+            return Err(EnvError::NonFiniteAction {
+                env: i / 12,
+                joint: i % 12,
+                value: actions[i],
+            });
         }
         let sh = &self.shared;
         let outs = &mut self.outs;
@@ -161,7 +189,11 @@ impl VecEnv {
 
     fn info(&self) -> StepInfo {
         let n_terms = self.shared.rewards.len();
-        let mut info = StepInfo { term_means: vec![0.0; n_terms], level_hist: vec![0; self.shared.bank.num_levels()], ..Default::default() };
+        let mut info = StepInfo {
+            term_means: vec![0.0; n_terms],
+            level_hist: vec![0; self.shared.bank.num_levels()],
+            ..Default::default()
+        };
         for ep in self.finished().filter(|e| e.reason != EndReason::NonFinite) {
             info.count += 1;
             for (m, s) in info.term_means.iter_mut().zip(&ep.term_sums) {
@@ -191,15 +223,33 @@ impl VecEnv {
     }
 }
 
-fn check_len(what: &'static str, got: usize, expected: usize, n: usize, d: usize) -> Result<(), EnvError> {
+fn check_len(
+    what: &'static str,
+    got: usize,
+    expected: usize,
+    n: usize,
+    d: usize,
+) -> Result<(), EnvError> {
     if got == expected {
         return Ok(());
     }
-    let shape = if d == 1 { format!("[num_envs={n}]") } else { format!("[num_envs={n}, {d}]") };
-    Err(EnvError::BadLength { what, expected, shape, got })
+    let shape = if d == 1 {
+        format!("[num_envs={n}]")
+    } else {
+        format!("[num_envs={n}, {d}]")
+    };
+    Err(EnvError::BadLength {
+        what,
+        expected,
+        shape,
+        got,
+    })
 }
 
 /// Per-env seed: independent of the thread count and of the other envs.
 pub fn env_seed(seed: u64, index: usize) -> u64 {
-    seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(index as u64).wrapping_mul(0xD1B5_4A32_D192_ED03) ^ 0x5851_F42D_4C95_7F2D
+    seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        .wrapping_add(index as u64)
+        .wrapping_mul(0xD1B5_4A32_D192_ED03)
+        ^ 0x5851_F42D_4C95_7F2D
 }

@@ -26,7 +26,14 @@ fn from_table(mut table: Table, label: &str) -> Result<EnvCfg, ConfigError> {
     for t in LEARNER_TABLES {
         table.remove(t);
     }
-    let de = toml::Value::Table(table);
+    // Files override the defaults key by key (so `[reward.weights]` in a file changes only the
+    // weights it names); unknown keys survive the merge and are rejected below.
+    let mut full = match toml::Value::try_from(EnvCfg::default()) {
+        Ok(Value::Table(t)) => t,
+        _ => unreachable!("EnvCfg serialises to a table"),
+    };
+    merge_into(&mut full, table);
+    let de = toml::Value::Table(full);
     let cfg: EnvCfg = serde_path_to_error::deserialize(de).map_err(|e| ConfigError::BadKey {
         path: label.to_string(),
         key: e.path().to_string(),
@@ -37,17 +44,25 @@ fn from_table(mut table: Table, label: &str) -> Result<EnvCfg, ConfigError> {
 }
 
 fn parse(text: &str, label: &str) -> Result<Table, ConfigError> {
-    text.parse::<Table>()
-        .map_err(|e| ConfigError::Parse { path: label.to_string(), message: e.to_string() })
+    text.parse::<Table>().map_err(|e| ConfigError::Parse {
+        path: label.to_string(),
+        message: e.to_string(),
+    })
 }
 
 fn resolve_table(path: &Path, stack: &mut Vec<PathBuf>) -> Result<Table, ConfigError> {
     let label = path.display().to_string();
-    let canon = path.canonicalize().map_err(|e| ConfigError::Io { path: label.clone(), source: e })?;
+    let canon = path.canonicalize().map_err(|e| ConfigError::Io {
+        path: label.clone(),
+        source: e,
+    })?;
     if stack.contains(&canon) {
         return Err(ConfigError::BaseCycle { path: label });
     }
-    let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io { path: label.clone(), source: e })?;
+    let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Io {
+        path: label.clone(),
+        source: e,
+    })?;
     let table = parse(&text, &label)?;
     stack.push(canon);
     let dir = path.parent().unwrap_or(Path::new("."));
@@ -56,7 +71,12 @@ fn resolve_table(path: &Path, stack: &mut Vec<PathBuf>) -> Result<Table, ConfigE
     out
 }
 
-fn apply_base(mut table: Table, dir: &Path, label: &str, stack: &mut Vec<PathBuf>) -> Result<Table, ConfigError> {
+fn apply_base(
+    mut table: Table,
+    dir: &Path,
+    label: &str,
+    stack: &mut Vec<PathBuf>,
+) -> Result<Table, ConfigError> {
     let Some(base) = table.remove("base") else {
         return Ok(table);
     };
@@ -103,8 +123,16 @@ mod tests {
     #[test]
     fn override_file_changes_only_what_it_names() {
         let d = tmpdir("override");
-        write(&d, "base.toml", "[task]\nepisode_length_s = 12.0\n[reward.weights]\ntermination = -5.0\n");
-        let p = write(&d, "child.toml", "base = \"base.toml\"\n[reward.weights]\nflying_all_feet = -2.0\n");
+        write(
+            &d,
+            "base.toml",
+            "[task]\nepisode_length_s = 12.0\n[reward.weights]\ntermination = -5.0\n",
+        );
+        let p = write(
+            &d,
+            "child.toml",
+            "base = \"base.toml\"\n[reward.weights]\nflying_all_feet = -2.0\n",
+        );
         let c = load_config(&p).unwrap();
         assert_eq!(c.task.episode_length_s, 12.0);
         assert_eq!(c.reward.weights["termination"], -5.0);
@@ -123,7 +151,11 @@ mod tests {
 
     #[test]
     fn learner_tables_are_ignored() {
-        let c = load_config_str("[ppo]\nlearning_rate = 1e-3\n[runner]\nmax_iterations = 3\n", Path::new(".")).unwrap();
+        let c = load_config_str(
+            "[ppo]\nlearning_rate = 1e-3\n[runner]\nmax_iterations = 3\n",
+            Path::new("."),
+        )
+        .unwrap();
         assert_eq!(c, EnvCfg::default());
     }
 
@@ -138,7 +170,9 @@ mod tests {
 
     #[test]
     fn missing_file_names_it() {
-        let e = load_config("/no/such/stairdog.toml").unwrap_err().to_string();
+        let e = load_config("/no/such/stairdog.toml")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("/no/such/stairdog.toml"), "{e}");
     }
 }

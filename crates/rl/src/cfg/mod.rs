@@ -40,19 +40,31 @@ impl EnvCfg {
             return Err(ConfigError::Invalid("task.terrains is empty".into()));
         }
         if !(t.episode_length_s > 0.0) {
-            return Err(ConfigError::Invalid(format!("task.episode_length_s = {} must be > 0", t.episode_length_s)));
+            return Err(ConfigError::Invalid(format!(
+                "task.episode_length_s = {} must be > 0",
+                t.episode_length_s
+            )));
         }
         if !(t.goal_pos_tolerance_m > 0.0 && t.goal_yaw_tolerance_rad > 0.0) {
-            return Err(ConfigError::Invalid("task goal tolerances must be > 0".into()));
+            return Err(ConfigError::Invalid(
+                "task goal tolerances must be > 0".into(),
+            ));
         }
         if t.variants_per_level == 0 {
-            return Err(ConfigError::Invalid("task.variants_per_level must be >= 1".into()));
+            return Err(ConfigError::Invalid(
+                "task.variants_per_level must be >= 1".into(),
+            ));
         }
         if !(self.action.scale > 0.0) {
-            return Err(ConfigError::Invalid(format!("action.scale = {} must be > 0", self.action.scale)));
+            return Err(ConfigError::Invalid(format!(
+                "action.scale = {} must be > 0",
+                self.action.scale
+            )));
         }
         if self.curriculum.num_levels == 0 {
-            return Err(ConfigError::Invalid("curriculum.num_levels must be >= 1".into()));
+            return Err(ConfigError::Invalid(
+                "curriculum.num_levels must be >= 1".into(),
+            ));
         }
         RewardTable::new(&self.reward)?;
         Ok(())
@@ -65,7 +77,9 @@ impl EnvCfg {
 
     /// Episode length in control steps.
     pub fn max_episode_steps(&self) -> u32 {
-        (self.task.episode_length_s / self.step_dt_s()).round().max(1.0) as u32
+        (self.task.episode_length_s / self.step_dt_s())
+            .round()
+            .max(1.0) as u32
     }
 
     /// The resolved config as TOML text (every value explicit).
@@ -123,6 +137,9 @@ pub struct ActionCfg {
 
 impl Default for ActionCfg {
     fn default() -> Self {
-        ActionCfg { scale: 0.25, clip: 10.0 }
+        ActionCfg {
+            scale: 0.25,
+            clip: 10.0,
+        }
     }
 }

@@ -26,7 +26,12 @@ pub struct ObsInput<'a> {
 
 /// Fill `out` (length [`OBS_DIM`], layout of [`super::ObsLayout`]). `noise` adds uniform noise
 /// with the half-widths of `cfg` when given.
-pub fn write_obs(out: &mut [f32], inp: &ObsInput, cfg: &ObsCfg, mut noise: Option<&mut dyn rand::RngCore>) {
+pub fn write_obs(
+    out: &mut [f32],
+    inp: &ObsInput,
+    cfg: &ObsCfg,
+    mut noise: Option<&mut dyn rand::RngCore>,
+) {
     debug_assert_eq!(out.len(), OBS_DIM);
     let s = inp.state;
     let mut k = 0;
@@ -51,7 +56,11 @@ pub fn write_obs(out: &mut [f32], inp: &ObsInput, cfg: &ObsCfg, mut noise: Optio
         put(s.q[j] - inp.default_q[j], cfg.noise_joint_pos, &mut noise);
     }
     for j in 0..12 {
-        put(s.qd[j] * cfg.scale_joint_vel, cfg.noise_joint_vel, &mut noise);
+        put(
+            s.qd[j] * cfg.scale_joint_vel,
+            cfg.noise_joint_vel,
+            &mut noise,
+        );
     }
     for &a in inp.last_action {
         put(a, 0.0, &mut noise);
@@ -68,8 +77,15 @@ pub fn write_obs(out: &mut [f32], inp: &ObsInput, cfg: &ObsCfg, mut noise: Optio
     for f in &s.foot_pos {
         for i in 0..FOOT_RING_POINTS {
             let a = yaw + i as f32 * (std::f32::consts::TAU / FOOT_RING_POINTS as f32);
-            let (x, y) = (f[0] + cfg.foot_ring_radius_m * a.cos(), f[1] + cfg.foot_ring_radius_m * a.sin());
-            put((f[2] - inp.terrain.height_at(x, y)).clamp(-clip, clip), cfg.noise_height, &mut noise);
+            let (x, y) = (
+                f[0] + cfg.foot_ring_radius_m * a.cos(),
+                f[1] + cfg.foot_ring_radius_m * a.sin(),
+            );
+            put(
+                (f[2] - inp.terrain.height_at(x, y)).clamp(-clip, clip),
+                cfg.noise_height,
+                &mut noise,
+            );
         }
     }
     let half = (GRID_SIDE / 2) as f32;

@@ -68,7 +68,9 @@ impl ObsLayout {
 
     /// Number of values before the height grid: the proprioceptive group (80).
     pub fn proprio_dim(&self) -> usize {
-        self.get("height_grid").map(|s| s.offset).unwrap_or(self.dim())
+        self.get("height_grid")
+            .map(|s| s.offset)
+            .unwrap_or(self.dim())
     }
 }
 
@@ -81,8 +83,11 @@ mod tests {
         let l = ObsLayout::default();
         assert_eq!(l.dim(), 521);
         assert_eq!(l.proprio_dim(), 80);
-        let offsets: Vec<(&str, usize, usize)> =
-            l.segments().iter().map(|s| (s.name, s.offset, s.size)).collect();
+        let offsets: Vec<(&str, usize, usize)> = l
+            .segments()
+            .iter()
+            .map(|s| (s.name, s.offset, s.size))
+            .collect();
         assert_eq!(
             offsets,
             vec![

@@ -1,7 +1,7 @@
 //! Observations: declared layout, settings, and the builder.
 
-pub mod cfg;
 pub mod build;
+pub mod cfg;
 pub mod layout;
 
 pub use cfg::ObsCfg;

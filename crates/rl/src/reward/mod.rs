@@ -47,14 +47,24 @@ pub struct RewardTable {
 impl RewardTable {
     /// Resolve the weight table; an unknown term name is an error naming it.
     pub fn new(cfg: &RewardCfg) -> Result<Self, ConfigError> {
-        let mut t = RewardTable { names: vec![], fns: vec![], weights: vec![], cfg: cfg.clone() };
+        let mut t = RewardTable {
+            names: vec![],
+            fns: vec![],
+            weights: vec![],
+            cfg: cfg.clone(),
+        };
         for (name, &w) in &cfg.weights {
             let Some(&(n, f)) = TERMS.iter().find(|(n, _)| n == name) else {
                 let known: Vec<&str> = TERMS.iter().map(|(n, _)| *n).collect();
-                return Err(ConfigError::UnknownRewardTerm { name: name.clone(), known: known.join(", ") });
+                return Err(ConfigError::UnknownRewardTerm {
+                    name: name.clone(),
+                    known: known.join(", "),
+                });
             };
             if !w.is_finite() {
-                return Err(ConfigError::Invalid(format!("reward weight {name} = {w} is not finite")));
+                return Err(ConfigError::Invalid(format!(
+                    "reward weight {name} = {w} is not finite"
+                )));
             }
             if w != 0.0 {
                 t.names.push(n);

@@ -63,7 +63,10 @@ pub fn joint_pos_limit_relu(c: &RewardCtx, _: &RewardCfg) -> f32 {
 
 /// Joint velocity limits: sum ReLU(|qd| - qd_max) over the soft limits, rad/s.
 pub fn joint_vel_limit_relu(c: &RewardCtx, _: &RewardCfg) -> f32 {
-    c.qd.iter().zip(c.qd_soft_limits.iter()).map(|(v, m)| (v.abs() - m).max(0.0)).sum()
+    c.qd.iter()
+        .zip(c.qd_soft_limits.iter())
+        .map(|(v, m)| (v.abs() - m).max(0.0))
+        .sum()
 }
 
 /// Joint velocity: ||qd||^2, rad^2/s^2.
@@ -88,7 +91,11 @@ pub fn collision_calf_count(c: &RewardCtx, _: &RewardCfg) -> f32 {
 
 /// Flying gait: 1 when all four feet are off the ground.
 pub fn flying_all_feet(c: &RewardCtx, _: &RewardCfg) -> f32 {
-    if c.feet_contact.iter().all(|&f| !f) { 1.0 } else { 0.0 }
+    if c.feet_contact.iter().all(|&f| !f) {
+        1.0
+    } else {
+        0.0
+    }
 }
 
 /// Step reward: sum over feet of (1 - c_i), the number of feet in the air.
@@ -98,7 +105,11 @@ pub fn feet_air_count(c: &RewardCtx, _: &RewardCfg) -> f32 {
 
 /// Stillness at the goal: ||a_t - a_{t-1}||^2 while inside the goal region.
 pub fn action_rate_at_goal_l2(c: &RewardCtx, _: &RewardCfg) -> f32 {
-    if c.in_goal_region { sq_diff(&c.action, &c.last_action) } else { 0.0 }
+    if c.in_goal_region {
+        sq_diff(&c.action, &c.last_action)
+    } else {
+        0.0
+    }
 }
 
 /// Termination: 1 on the step the episode ends in a fall.

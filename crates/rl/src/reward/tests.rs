@@ -123,5 +123,8 @@ fn unknown_term_is_an_error_naming_it() {
     let mut cfg = RewardCfg::default();
     cfg.weights.insert("no_such_term".into(), 1.0);
     let e = RewardTable::new(&cfg).unwrap_err().to_string();
-    assert!(e.contains("no_such_term") && e.contains("joint_acc_l2"), "{e}");
+    assert!(
+        e.contains("no_such_term") && e.contains("joint_acc_l2"),
+        "{e}"
+    );
 }

@@ -1,0 +1,214 @@
+//! Pins the environment's contract: every terrain type resets and steps with finite values of
+//! the declared shapes; the observation's height samples are the terrain's exact heights; a fall
+//! is a termination and the episode limit a time-out; bad actions are refused with an error that
+//! names them; results do not depend on the thread count.
+
+use stairdog_rl::geom::yaw_of;
+use stairdog_rl::obs::layout::GRID_SIDE;
+use stairdog_rl::{EnvCfg, EnvError, VecEnv};
+use stairdog_terrain::TerrainKind;
+
+fn cfg_for(kind: TerrainKind) -> EnvCfg {
+    let mut c = EnvCfg::default();
+    c.task.terrains = vec![kind];
+    c.task.variants_per_level = 2;
+    c
+}
+
+struct Bufs {
+    obs: Vec<f32>,
+    rew: Vec<f32>,
+    term: Vec<bool>,
+    trunc: Vec<bool>,
+}
+
+fn bufs(v: &VecEnv) -> Bufs {
+    let n = v.num_envs();
+    Bufs {
+        obs: vec![f32::NAN; n * v.obs_dim()],
+        rew: vec![f32::NAN; n],
+        term: vec![false; n],
+        trunc: vec![false; n],
+    }
+}
+
+#[test]
+fn every_terrain_type_resets_and_steps_with_finite_values() {
+    for kind in [
+        TerrainKind::Pyramid,
+        TerrainKind::Straight,
+        TerrainKind::LShaped,
+        TerrainKind::Spiral,
+    ] {
+        let mut v = VecEnv::new(cfg_for(kind), 4, 7, 2).unwrap();
+        assert_eq!(v.obs_dim(), 521);
+        let mut b = bufs(&v);
+        v.reset(&mut b.obs).unwrap();
+        assert!(
+            b.obs.iter().all(|x| x.is_finite()),
+            "{kind}: reset obs not finite"
+        );
+        let actions = vec![0.0f32; 4 * 12];
+        for _ in 0..25 {
+            b.obs.fill(f32::NAN);
+            v.step(&actions, &mut b.obs, &mut b.rew, &mut b.term, &mut b.trunc)
+                .unwrap();
+            assert!(
+                b.obs.iter().all(|x| x.is_finite()),
+                "{kind}: obs not finite"
+            );
+            assert!(
+                b.rew.iter().all(|x| x.is_finite()),
+                "{kind}: reward not finite"
+            );
+        }
+        // Standing still in the default pose on the floor must not end the episode.
+        assert!(
+            b.term.iter().all(|t| !t),
+            "{kind}: standing robot terminated"
+        );
+    }
+}
+
+#[test]
+fn height_samples_are_the_terrains_exact_heights() {
+    let mut cfg = cfg_for(TerrainKind::Straight);
+    cfg.obs.noise = false;
+    let mut v = VecEnv::new(cfg.clone(), 2, 3, 1).unwrap();
+    let mut b = bufs(&v);
+    v.reset(&mut b.obs).unwrap();
+    let layout = v.layout().clone();
+    let grid = layout.get("height_grid").unwrap();
+    let feet = layout.get("foot_heights").unwrap();
+    for (i, env) in v.envs().iter().enumerate() {
+        let o = &b.obs[i * 521..(i + 1) * 521];
+        let s = env.state();
+        let t = &env.slot().terrain;
+        let yaw = yaw_of(s.base_quat);
+        let (sn, cs) = yaw.sin_cos();
+        let half = (GRID_SIDE / 2) as f32;
+        for r in 0..GRID_SIDE {
+            for c in 0..GRID_SIDE {
+                let (lx, ly) = ((r as f32 - half) * 0.2, (c as f32 - half) * 0.2);
+                let (x, y) = (
+                    s.base_pos[0] + cs * lx - sn * ly,
+                    s.base_pos[1] + sn * lx + cs * ly,
+                );
+                let want = (s.base_pos[2] - t.height_at(x, y) - cfg.obs.grid_height_offset_m)
+                    .clamp(-1.0, 1.0);
+                let got = o[grid.offset + r * GRID_SIDE + c];
+                assert!(
+                    (got - want).abs() < 1e-6,
+                    "env {i} grid ({r},{c}): {got} vs {want}"
+                );
+            }
+        }
+        // The robot starts on flat floor: every foot ring sample is the foot's height above it.
+        for (f, p) in s.foot_pos.iter().enumerate() {
+            for k in 0..8 {
+                let got = o[feet.offset + f * 8 + k];
+                let want = p[2] - t.height_at(p[0], p[1]);
+                assert!(
+                    (got - want).abs() < 1e-5,
+                    "env {i} foot {f} sample {k}: {got} vs {want}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_fall_terminates_and_the_episode_limit_times_out() {
+    // Time-out: 10 control steps.
+    let mut cfg = cfg_for(TerrainKind::Pyramid);
+    cfg.task.episode_length_s = 0.2;
+    let mut v = VecEnv::new(cfg, 3, 1, 1).unwrap();
+    let mut b = bufs(&v);
+    v.reset(&mut b.obs).unwrap();
+    let a = vec![0.0f32; 36];
+    for step in 1..=10 {
+        let info = v
+            .step(&a, &mut b.obs, &mut b.rew, &mut b.term, &mut b.trunc)
+            .unwrap();
+        assert!(b.term.iter().all(|t| !t));
+        assert_eq!(b.trunc.iter().all(|&t| t), step == 10, "step {step}");
+        if step == 10 {
+            assert_eq!(info.count, 3);
+            assert!((info.timeout - 1.0).abs() < 1e-6 && info.fall == 0.0);
+            assert!((info.length_s - 0.2).abs() < 1e-5);
+        }
+    }
+    // Fall: any tilt beyond a (tiny) limit ends the episode as a termination, not a time-out.
+    let mut cfg = cfg_for(TerrainKind::Pyramid);
+    cfg.task.max_tilt_rad = 1e-6;
+    let mut v = VecEnv::new(cfg, 3, 1, 1).unwrap();
+    let mut b = bufs(&v);
+    v.reset(&mut b.obs).unwrap();
+    let a: Vec<f32> = (0..36)
+        .map(|i| if i % 3 == 1 { 2.0 } else { 0.0 })
+        .collect();
+    let mut fell = false;
+    for _ in 0..20 {
+        let info = v
+            .step(&a, &mut b.obs, &mut b.rew, &mut b.term, &mut b.trunc)
+            .unwrap();
+        assert!(b.term.iter().zip(&b.trunc).all(|(a, b)| !(a & b)));
+        if b.term.iter().any(|&t| t) {
+            assert!(info.fall > 0.0);
+            fell = true;
+            break;
+        }
+    }
+    assert!(fell, "a tilt limit of 1e-6 rad must terminate");
+}
+
+#[test]
+fn bad_actions_are_refused_with_their_location() {
+    let mut v = VecEnv::new(cfg_for(TerrainKind::Pyramid), 2, 0, 1).unwrap();
+    let mut b = bufs(&v);
+    v.reset(&mut b.obs).unwrap();
+    let mut a = vec![0.0f32; 24];
+    a[12 + 5] = f32::NAN;
+    let e = v
+        .step(&a, &mut b.obs, &mut b.rew, &mut b.term, &mut b.trunc)
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EnvError::NonFiniteAction {
+                env: 1,
+                joint: 5,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = v
+        .step(&a[..23], &mut b.obs, &mut b.rew, &mut b.term, &mut b.trunc)
+        .unwrap_err();
+    assert!(
+        e.to_string().contains("actions") && e.to_string().contains("24"),
+        "{e}"
+    );
+}
+
+#[test]
+fn same_seed_gives_bit_identical_rollouts_for_any_thread_count() {
+    let run = |threads: usize| {
+        let mut v = VecEnv::new(cfg_for(TerrainKind::Spiral), 6, 11, threads).unwrap();
+        let mut b = bufs(&v);
+        v.reset(&mut b.obs).unwrap();
+        let mut trace = Vec::new();
+        for k in 0..30 {
+            let a: Vec<f32> = (0..72)
+                .map(|i| ((i * 7 + k * 13) % 17) as f32 / 17.0 - 0.5)
+                .collect();
+            v.step(&a, &mut b.obs, &mut b.rew, &mut b.term, &mut b.trunc)
+                .unwrap();
+            trace.extend(b.obs.iter().map(|x| x.to_bits()));
+            trace.extend(b.rew.iter().map(|x| x.to_bits()));
+        }
+        trace
+    };
+    assert!(run(1) == run(2), "1 and 2 threads differ");
+}

@@ -72,7 +72,7 @@ class FakeVecEnv:
         self._last_action = np.zeros((num_envs, 12), dtype=np.float32)
         self._goal = np.zeros((num_envs, 3), dtype=np.float32)
         self._term_sums = np.zeros((num_envs, len(self.reward_terms)), dtype=np.float64)
-        self.levels = np.zeros(num_envs, dtype=np.int64)
+        self._levels = np.zeros(num_envs, dtype=np.int64)
         self.non_finite_resets = 0
         self.step_calls = 0
 
@@ -132,18 +132,29 @@ class FakeVecEnv:
         self._write_obs(obs)
         return {
             "episode": episode,
-            "curriculum/mean_level": float(self.levels.mean()),
-            "curriculum/level_hist": np.bincount(self.levels, minlength=NUM_LEVELS).astype(np.int64),
+            "curriculum/mean_level": float(self._levels.mean()),
+            "curriculum/level_hist": np.bincount(self._levels, minlength=NUM_LEVELS).astype(np.int64),
             "non_finite_resets": self.non_finite_resets,
         }
 
     # -- toy internals ------------------------------------------------------------------------
+    def levels(self) -> np.ndarray:
+        """Current curriculum level of every env (as the binding's `levels()`)."""
+        return self._levels.copy()
+
+    def set_levels(self, levels: np.ndarray) -> None:
+        """Put every env on a level (what resuming needs; proposed for the binding)."""
+        levels = np.asarray(levels, dtype=np.int64)
+        if levels.shape != (self.num_envs,) or levels.min() < 0 or levels.max() >= NUM_LEVELS:
+            raise ValueError(f"levels must be int64 [{self.num_envs}] in 0..{NUM_LEVELS - 1}")
+        self._levels = levels.copy()
+
     def _episode_means(self, done, terminated, truncated) -> dict:
         count = int(done.sum())
         if count == 0:
             return {"count": 0}
         success = truncated & (self._rng.random(self.num_envs) < 0.5)
-        self.levels = np.clip(self.levels + success.astype(np.int64) - terminated.astype(np.int64), 0, NUM_LEVELS - 1)
+        self._levels = np.clip(self._levels + success.astype(np.int64) - terminated.astype(np.int64), 0, NUM_LEVELS - 1)
         out: dict = {"count": count}
         for i, term in enumerate(self.reward_terms):
             out[f"reward/{term}"] = float(self._term_sums[done, i].mean())
@@ -170,7 +181,7 @@ class FakeVecEnv:
         o, s = off["goal"]
         obs[:, o : o + s] = self._goal
         o, s = off["height_grid"]
-        obs[:, o : o + s] += (self.levels[:, None] * 0.02).astype(np.float32)
+        obs[:, o : o + s] += (self._levels[:, None] * 0.02).astype(np.float32)
 
 
 class ScriptedEnv(FakeVecEnv):

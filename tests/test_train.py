@@ -115,6 +115,9 @@ def test_resume_restores_weights_and_optimizer(tiny_config, make_env, tmp_path):
         assert torch.equal(trainer.alg.actor.state_dict()[k], v)
     assert trainer.alg.learning_rate == ckpt["optimizer_state_dict"]["param_groups"][0]["lr"]
     assert len(trainer.alg.optimizer.state) > 0  # Adam moments restored, not fresh
+    # Curriculum: the fake starts every env at level 0; the checkpoint's levels come back.
+    assert any(ckpt["curriculum_levels"]) and len(ckpt["curriculum_levels"]) == 16
+    assert env.levels().tolist() == ckpt["curriculum_levels"]
 
 
 def test_keyboard_interrupt_saves_a_valid_checkpoint_and_exits_130(tmp_path, make_env):

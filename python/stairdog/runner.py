@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 from typing import Any, Callable
 
+import numpy as np
 import torch
 from rsl_rl.utils import check_nan
 
@@ -114,10 +115,21 @@ class Trainer:
             torch.set_rng_state(rng["torch"].cpu())
         if "cuda" in rng and torch.cuda.is_available():
             torch.cuda.set_rng_state_all([s.cpu() for s in rng["cuda"]])
-        state = payload.get("curriculum_state")
-        if state is not None and hasattr(self.env, "load_curriculum_state"):
-            self.env.load_curriculum_state(state)
+        self._restore_levels(payload.get("curriculum_levels"))
         self._resumed = True
+
+    def _restore_levels(self, levels: list[int] | None) -> None:
+        """Put every env back on its checkpointed curriculum level, where the env allows it."""
+        if levels is None:
+            return
+        if not hasattr(self.env, "set_levels"):
+            print("note: the env has no set_levels(); the curriculum restarts from its initial levels")
+        elif len(levels) != self.venv.num_envs:
+            print(f"note: checkpoint has levels for {len(levels)} envs, this run has {self.venv.num_envs}; curriculum not restored")
+        else:
+            # Levels apply to the terrains of new episodes, so every env starts one now.
+            self.env.set_levels(np.asarray(levels, dtype=np.int64))
+            self.venv.reset()
 
     def payload(self) -> dict[str, Any]:
         """Everything a checkpoint holds besides `format` and `iteration`."""
@@ -136,8 +148,8 @@ class Trainer:
         )
         if torch.cuda.is_available() and self.device.type == "cuda":
             out["rng"]["cuda"] = torch.cuda.get_rng_state_all()
-        if hasattr(self.env, "curriculum_state"):
-            out["curriculum_state"] = self.env.curriculum_state()
+        if hasattr(self.env, "levels"):
+            out["curriculum_levels"] = [int(x) for x in self.env.levels()]
         return out
 
     def save(self, deliver_sigint: bool = True) -> Path:

@@ -127,11 +127,19 @@ class RslEnvAdapter(RslVecEnv):
         pin = self.device.type == "cuda"
         self._h_actions = torch.zeros((self.num_envs, self.num_actions), dtype=torch.float32, pin_memory=pin)
         self._actions_np = self._h_actions.numpy()
-        obs = np.asarray(env.reset(), dtype=np.float32)
+        self.reset()
+
+    def reset(self) -> TensorDict:
+        """Reset every env (`env.reset()`); returns the new observation groups."""
+        obs = np.asarray(self.env.reset(), dtype=np.float32)
         if obs.shape != (self.num_envs, self.obs_dim):
             raise ValueError(f"env.reset() returned shape {obs.shape}, expected {(self.num_envs, self.obs_dim)}")
-        self._slots[0].obs_np[...] = obs
-        self._slots[0].upload(with_step=False)
+        self._cur ^= 1  # a fresh slot, so observations handed out before stay intact
+        s = self._slots[self._cur]
+        s.obs_np[...] = obs
+        s.upload(with_step=False)
+        self.episode_length_buf.zero_()
+        return s.td
 
     def get_observations(self) -> TensorDict:
         """The current observation groups (after the last reset or step)."""

@@ -100,6 +100,13 @@ impl Physics {
             }
         }
 
+        // Rapier folds the additional mass properties in at the first step; do it now so the
+        // mass matrix is right before any step (for `joint_inverse_inertia`).
+        for h in bodies {
+            let body = &mut world.bodies[h];
+            body.recompute_mass_properties_from_colliders(&world.colliders);
+        }
+
         // Revolute joints about their frames' x axis, aligned with the URDF axis.
         let mut joint_axis = [Vector::X; NUM_JOINTS];
         let mut joint_parent = [0; NUM_JOINTS];

@@ -340,6 +340,23 @@ mod tests {
     }
 
     #[test]
+    fn terrain_shapes_are_shared_not_copied() {
+        let shapes = TerrainShapes::new(&fixtures::TestStairs::default().pieces()).unwrap();
+        let model = RobotModel::go2().unwrap();
+        let worlds: Vec<World> = (0..3)
+            .map(|_| {
+                let mut w = World::new(model.clone(), &SimCfg::default());
+                w.set_terrain(&shapes);
+                w
+            })
+            .collect();
+        // One reference held by `shapes`, one by each world's collider.
+        for piece in shapes.shapes() {
+            assert_eq!(Arc::strong_count(&piece.shape.0), 1 + worlds.len());
+        }
+    }
+
+    #[test]
     fn nan_target_stops_the_world_until_reset() {
         let mut w = standing_world();
         let mut q = w.model().default_pose();

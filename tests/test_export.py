@@ -13,7 +13,6 @@ import torch
 from tensordict import TensorDict
 
 from conftest import write_config
-from fake_env import FakeVecEnv
 from stairdog import export, train
 from stairdog.config import load_config
 from stairdog.envs import HEIGHT_MAP, PROPRIO
@@ -22,30 +21,29 @@ from stairdog.runs import load_checkpoint
 
 
 @pytest.fixture(scope="module")
-def trained(tmp_path_factory):
+def trained(tmp_path_factory, make_env):
     """A 2-iteration run with observation normalisation, and its export."""
     root = tmp_path_factory.mktemp("export")
     cfg = write_config(root, ppo={"obs_normalization": True})
-    make = lambda c, n, seed=0, threads=0: FakeVecEnv(c, n, seed=seed)  # noqa: E731
-    assert train.main(["--config", str(cfg), "--run-name", "p"], make_env=make) == 0
+    assert train.main(["--config", str(cfg), "--run-name", "p"], make_env=make_env) == 0
     run = root / "runs" / "p"
     out = root / "policies" / "p.onnx"
     assert export.main([str(run), "--out", str(out)]) == 0
     return cfg, run, out
 
 
-def torch_actor(cfg, run):
+def torch_actor(cfg, run, make_env):
     """The training-time actor (rsl_rl CNNModel fed TensorDict groups), loaded from the run."""
     c = load_config(cfg)
-    trainer = Trainer(FakeVecEnv(str(cfg), 4), c.ppo, c.runner, "cpu")
+    trainer = Trainer(make_env(str(cfg), 4), c.ppo, c.runner, "cpu")
     trainer.resume(*load_checkpoint(run))
     actor = trainer.alg.actor.eval()
     return actor
 
 
-def test_onnx_matches_the_training_actor(trained):
+def test_onnx_matches_the_training_actor(trained, make_env):
     cfg, run, out = trained
-    actor = torch_actor(cfg, run)
+    actor = torch_actor(cfg, run, make_env)
     # The normaliser learnt something, so agreement below shows it is inside the graph.
     assert actor.obs_normalization and actor.obs_normalizer.count > 0
     assert not torch.allclose(actor.obs_normalizer.mean, torch.zeros(80))
@@ -75,16 +73,16 @@ def test_graph_has_one_dynamic_obs_input_and_one_actions_output(trained):
     assert max(o.version for o in model.opset_import if o.domain in ("", "ai.onnx")) >= 17
 
 
-def test_sidecar_and_metadata_describe_the_policy(trained):
+def test_sidecar_and_metadata_describe_the_policy(trained, make_env):
     _, run, out = trained
     side = json.loads(out.with_suffix(".json").read_text())
     meta = {p.key: p.value for p in onnx.load(str(out)).metadata_props}
     assert json.loads(meta[export.METADATA_KEY]) == side
-    env = FakeVecEnv(str(run / "config.toml"), 1)
-    assert [(s["name"], s["offset"], s["size"]) for s in side["obs_layout"]] == env.obs_layout
+    env = make_env(str(run / "config.toml"), 1)
+    assert [(s["name"], s["offset"], s["size"]) for s in side["obs_layout"]] == [tuple(x) for x in env.obs_layout]
     assert side["obs_dim"] == 521 and side["action_dim"] == 12 and side["proprio_dim"] == 80
     assert side["action_scale"] == env.action_scale
-    assert side["default_joint_pos"] == pytest.approx(env.default_joint_pos.tolist())
+    assert side["default_joint_pos"] == pytest.approx(np.asarray(env.default_joint_pos).tolist())
     assert side["joint_names"] == env.joint_names and side["step_dt"] == env.step_dt
     assert side["iteration"] == 2 and side["env_steps"] == 2 * 16 * 24
     assert side["source_checkpoint"] == str(run / "checkpoints" / "latest.pt")

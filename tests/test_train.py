@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 import torch
 
-from conftest import write_config
+from conftest import ENV_BACKEND, write_config
 from fake_env import FakeVecEnv
 from stairdog import runs, train
 from stairdog.config import load_config
@@ -42,11 +42,18 @@ def test_tiny_run_writes_a_complete_run_directory(tiny_config, make_env, tmp_pat
     table = rows(run)
     assert [int(r["iteration"]) for r in table] == [1, 2]
     assert [int(r["env_steps"]) for r in table] == [16 * 24, 2 * 16 * 24]
-    env = FakeVecEnv(str(tiny_config), 1)
-    for column in ["perf/env_steps_per_s", "losses/value", "losses/surrogate", "losses/learning_rate",
-                   "losses/action_std", "curriculum/mean_level", "episode/length_s", "episode/success",
-                   "episode/fall", "episode/timeout", "episode/return"] + [f"reward/{t}" for t in env.reward_terms]:
-        assert all(r[column] != "" and float(r[column]) == float(r[column]) for r in table), column
+    terms = make_env(str(tiny_config), 1).reward_terms
+    always = ["perf/env_steps_per_s", "losses/value", "losses/surrogate", "losses/learning_rate",
+              "losses/action_std", "curriculum/mean_level", "episode/step_reward"]
+    per_episode = ["episode/length_s", "episode/success", "episode/fall", "episode/timeout",
+                   "episode/return"] + [f"reward/{t}" for t in terms]
+    finite = lambda v: v != "" and float(v) == float(v)  # noqa: E731
+    for r in table:
+        assert all(finite(r[c]) for c in always), r
+        ended = float(r["episode/count"]) > 0  # empty cells in iterations where no episode ended
+        assert all(finite(r[c]) == ended for c in per_episode), r
+    if ENV_BACKEND == "fake":  # its 20-step episodes end within every 24-step rollout
+        assert all(float(r["episode/count"]) > 0 for r in table)
 
     path, ckpt = load_checkpoint(run)
     assert path == run / "checkpoints" / "latest.pt"
@@ -106,7 +113,7 @@ def test_resume_restores_weights_and_optimizer(tiny_config, make_env, tmp_path):
 
     from stairdog.runner import Trainer
 
-    env = FakeVecEnv(str(tiny_config), 16)
+    env = make_env(str(run / "config.toml"), 16)
     cfg = load_config(run / "config.toml")
     trainer = Trainer(env, cfg.ppo, cfg.runner, "cpu")
     trainer.resume(*load_checkpoint(run))
@@ -115,9 +122,11 @@ def test_resume_restores_weights_and_optimizer(tiny_config, make_env, tmp_path):
         assert torch.equal(trainer.alg.actor.state_dict()[k], v)
     assert trainer.alg.learning_rate == ckpt["optimizer_state_dict"]["param_groups"][0]["lr"]
     assert len(trainer.alg.optimizer.state) > 0  # Adam moments restored, not fresh
-    # Curriculum: the fake starts every env at level 0; the checkpoint's levels come back.
-    assert any(ckpt["curriculum_levels"]) and len(ckpt["curriculum_levels"]) == 16
-    assert env.levels().tolist() == ckpt["curriculum_levels"]
+    assert len(ckpt["curriculum_levels"]) == 16
+    if hasattr(env, "set_levels"):  # the fake has it; the binding not yet (then levels restart)
+        assert env.levels().tolist() == ckpt["curriculum_levels"]
+    if ENV_BACKEND == "fake":  # it starts every env at level 0, so this restore is not a no-op
+        assert any(ckpt["curriculum_levels"])
 
 
 def test_keyboard_interrupt_saves_a_valid_checkpoint_and_exits_130(tmp_path, make_env):
@@ -181,7 +190,7 @@ def test_init_from_copies_the_policy_into_a_fresh_run(tiny_config, make_env, tmp
     from stairdog.runner import Trainer
 
     cfg = load_config(tiny_config)
-    trainer = Trainer(FakeVecEnv(str(tiny_config), 16), cfg.ppo, cfg.runner, "cpu")
+    trainer = Trainer(make_env(str(tiny_config), 16), cfg.ppo, cfg.runner, "cpu")
     trainer.init_from(src, critic=True)
     for k, v in src_ckpt["actor_state_dict"].items():
         assert torch.equal(trainer.alg.actor.state_dict()[k], v), k

@@ -113,7 +113,7 @@ class Trainer:
         rng = payload.get("rng", {})
         if "torch" in rng:
             torch.set_rng_state(rng["torch"].cpu())
-        if "cuda" in rng and torch.cuda.is_available():
+        if "cuda" in rng and torch.cuda.is_available() and len(rng["cuda"]) == torch.cuda.device_count():
             torch.cuda.set_rng_state_all([s.cpu() for s in rng["cuda"]])
         self._restore_levels(payload.get("curriculum_levels"))
         self._resumed = True

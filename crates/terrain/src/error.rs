@@ -37,14 +37,12 @@ pub enum TerrainError {
 
 impl TerrainError {
     /// Shorthand for [`TerrainError::InvalidParam`].
-    pub(crate) fn invalid(
-        param: impl Into<String>,
-        value: impl Into<f64>,
-        reason: impl Into<String>,
-    ) -> Self {
+    pub(crate) fn invalid(param: impl Into<String>, value: f32, reason: impl Into<String>) -> Self {
+        // Through the f32's shortest decimal form, so a message says 0.8, not 0.800000011920929.
+        let value = value.to_string().parse().unwrap_or(f64::from(value));
         TerrainError::InvalidParam {
             param: param.into(),
-            value: value.into(),
+            value,
             reason: reason.into(),
         }
     }

@@ -164,14 +164,15 @@ impl Prism {
                 Pose::from_translation_yaw([r.center[0], r.center[1], zc], r.yaw),
             ),
             None => {
-                let c = centroid(&self.poly);
+                // World xy as is (no recentring), so neighbouring hulls keep their shared
+                // corners bit for bit in the simulator too.
                 let mut points = Vec::with_capacity(2 * self.poly.len());
                 for z in [self.z0, self.z1] {
-                    points.extend(self.poly.iter().map(|p| [p[0] - c[0], p[1] - c[1], z - zc]));
+                    points.extend(self.poly.iter().map(|p| [p[0], p[1], z - zc]));
                 }
                 (
                     PieceShape::ConvexHull { points },
-                    Pose::from_translation([c[0], c[1], zc]),
+                    Pose::from_translation([0.0, 0.0, zc]),
                 )
             }
         };
@@ -189,15 +190,6 @@ pub(crate) fn signed_area(poly: &[[f32; 2]]) -> f32 {
     0.5 * (0..n)
         .map(|i| poly[i][0] * poly[(i + 1) % n][1] - poly[(i + 1) % n][0] * poly[i][1])
         .sum::<f32>()
-}
-
-/// Mean of the vertices (inside any convex polygon).
-pub(crate) fn centroid(poly: &[[f32; 2]]) -> [f32; 2] {
-    let k = 1.0 / poly.len() as f32;
-    let s = poly
-        .iter()
-        .fold([0.0f32; 2], |a, p| [a[0] + p[0], a[1] + p[1]]);
-    [s[0] * k, s[1] * k]
 }
 
 #[cfg(test)]

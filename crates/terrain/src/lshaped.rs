@@ -90,5 +90,6 @@ pub(crate) fn build(p: &StairParams, cfg: &TerrainCfg) -> Layout {
         centerline,
         starts: Starts::Entry,
         goals,
+        extent: Vec::new(),
     }
 }

@@ -340,12 +340,7 @@ pub(crate) struct Check<'a> {
 }
 
 impl Check<'_> {
-    pub(crate) fn err(
-        &self,
-        name: &str,
-        value: impl Into<f64>,
-        reason: impl Into<String>,
-    ) -> TerrainError {
+    pub(crate) fn err(&self, name: &str, value: f32, reason: impl Into<String>) -> TerrainError {
         TerrainError::invalid(format!("{}.{name}", self.path), value, reason)
     }
 
@@ -377,7 +372,7 @@ impl Check<'_> {
         if n >= 1 {
             Ok(())
         } else {
-            Err(self.err(name, n as f64, "must be >= 1"))
+            Err(self.err(name, n as f32, "must be >= 1"))
         }
     }
 

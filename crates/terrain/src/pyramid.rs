@@ -77,5 +77,6 @@ pub(crate) fn build(p: &StairParams, cfg: &TerrainCfg) -> Layout {
         goals: Goals::Ring {
             radius_m: cfg.pyramid.goal_radius_m,
         },
+        extent: vec![[-half, -half], [half, half]],
     }
 }

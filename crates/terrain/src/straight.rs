@@ -52,5 +52,6 @@ pub(crate) fn build(p: &StairParams, cfg: &TerrainCfg) -> Layout {
         centerline,
         starts: Starts::Entry,
         goals,
+        extent: Vec::new(),
     }
 }

@@ -24,6 +24,8 @@ pub(crate) struct Layout {
     pub centerline: Centerline,
     pub starts: Starts,
     pub goals: Goals,
+    /// More points `bounds` must hold (the pyramid's tile corners: a flat tile has no pieces).
+    pub extent: Vec<[f32; 2]>,
 }
 
 /// One generated terrain: colliders, exact heights, centerline, start and goal sampling.
@@ -132,6 +134,9 @@ impl Terrain {
         }
         for p in layout.centerline.points() {
             grow([p[0], p[1]]);
+        }
+        for &p in &layout.extent {
+            grow(p);
         }
         if layout.starts == Starts::Entry {
             let s = &cfg.spawn;

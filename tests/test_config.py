@@ -120,3 +120,9 @@ def test_resolved_config_refuses_an_unresolved_env_part():
         resolved_config_text("base = 'x.toml'\n", PpoCfg(), RunnerCfg())
     with pytest.raises(ConfigError, match="differ"):
         resolved_config_text("[ppo]\ngamma = 0.5\n", PpoCfg(), RunnerCfg())
+
+
+@pytest.mark.parametrize("path", sorted((STAGE1.parent).glob("*.toml")), ids=lambda p: p.name)
+def test_every_shipped_config_has_valid_learner_tables(path):
+    cfg = load_config(path)
+    assert cfg.runner.num_steps_per_env > 0 and cfg.ppo.cnn_features == 128

@@ -16,15 +16,17 @@ const CELL_M: f32 = 0.05;
 /// neighbouring cell is still covered by what the cell claims to be fully covered by.
 const CELL_SLACK_M: f32 = 1e-4;
 
+/// Bits of `Cell::span` holding the candidate count.
+const LEN_BITS: u32 = 6;
+
+/// 8 bytes, so a grid of a 10 m x 10 m terrain is ~320 KB.
 #[derive(Clone, Copy, Debug)]
 struct Cell {
     /// Height of the highest prism covering the whole cell (or the floor).
     base: f32,
-    /// First candidate in `HeightGrid::cands`.
-    start: u32,
-    /// Number of candidates: prisms higher than `base` that only partly cover the cell,
-    /// highest first.
-    len: u32,
+    /// `start << LEN_BITS | len`: the cell's candidates are `cands[start..start + len]`,
+    /// the prisms higher than `base` that only partly cover the cell, highest first.
+    span: u32,
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -89,10 +91,13 @@ impl HeightGrid {
             let base = h.iter().filter(|c| c.2).map(|c| c.0).fold(floor, f32::max);
             h.retain(|c| !c.2 && c.0 > base);
             h.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+            assert!(
+                h.len() < 1 << LEN_BITS && cands.len() < 1 << (32 - LEN_BITS),
+                "height grid cell overflow"
+            );
             cells.push(Cell {
                 base,
-                start: cands.len() as u32,
-                len: h.len() as u32,
+                span: (cands.len() as u32) << LEN_BITS | h.len() as u32,
             });
             cands.extend(h.iter().map(|&(top, pi, _)| Cand {
                 top,
@@ -121,8 +126,9 @@ impl HeightGrid {
             return self.floor;
         }
         let cell = self.cells[fy as usize * self.nx + fx as usize];
-        let start = cell.start as usize;
-        for c in &self.cands[start..start + cell.len as usize] {
+        let start = (cell.span >> LEN_BITS) as usize;
+        let len = (cell.span & ((1 << LEN_BITS) - 1)) as usize;
+        for c in &self.cands[start..start + len] {
             let first = c.first_plane as usize;
             let planes = &self.planes[first..first + c.n_planes as usize];
             if planes.iter().all(|h| h[0] * x + h[1] * y <= h[2]) {

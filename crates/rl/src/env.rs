@@ -148,6 +148,11 @@ impl Env {
         self.level
     }
 
+    /// Move the env to `level` from its next episode on (restoring a curriculum from a checkpoint).
+    pub fn set_level(&mut self, level: usize) {
+        self.level = level;
+    }
+
     /// Terrain kind index.
     pub fn kind_index(&self) -> usize {
         self.kind_index

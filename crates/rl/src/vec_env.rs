@@ -117,6 +117,20 @@ impl VecEnv {
         &self.envs
     }
 
+    /// Set every env's curriculum level (one per env, each below the number of levels); takes
+    /// effect at each env's next episode.
+    pub fn set_levels(&mut self, levels: &[usize]) -> Result<(), EnvError> {
+        check_len("levels", levels.len(), self.envs.len(), self.envs.len(), 1)?;
+        let n = self.shared.bank.num_levels();
+        if let Some((i, l)) = levels.iter().enumerate().find(|(_, l)| **l >= n) {
+            return Err(EnvError::Config(crate::ConfigError::Invalid(format!("level {l} of env {i} is not below {n}"))));
+        }
+        for (e, &l) in self.envs.iter_mut().zip(levels) {
+            e.set_level(l);
+        }
+        Ok(())
+    }
+
     /// Reset every env and write the first observations.
     pub fn reset(&mut self, obs: &mut [f32]) -> Result<(), EnvError> {
         let d = self.obs_dim();

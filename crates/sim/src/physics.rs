@@ -31,6 +31,10 @@ pub(crate) struct Physics {
     joint_axis: [Vector; NUM_JOINTS],
     /// Parent body of each joint.
     joint_parent: [usize; NUM_JOINTS],
+    /// Joint position limits, rad, and whether they are enforced at all.
+    limits: Option<[[f32; 2]; NUM_JOINTS]>,
+    /// Whether each joint's limit constraint is currently in Rapier's joint data.
+    limit_active: [bool; NUM_JOINTS],
 }
 
 impl Physics {
@@ -113,13 +117,11 @@ impl Physics {
         for (j, joint) in model.joints().iter().enumerate() {
             let axis = Vector::from(joint.axis);
             let align = RPose::from_rotation(Rotation::from_rotation_arc(Vector::X, axis));
-            let mut builder = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+            // No limits yet: `update_limit_constraints` adds them while they matter.
+            let builder = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
                 .local_frame1(to_rapier(&joint.origin) * align)
                 .local_frame2(align)
                 .contacts_enabled(false);
-            if cfg.joint_limits {
-                builder = builder.limits(JointAxis::AngX, joint.limits_rad);
-            }
             world
                 .multibody_joints
                 .insert(
@@ -159,6 +161,9 @@ impl Physics {
         mb.set_self_contacts_enabled(false);
         mb.update_rigid_bodies(&mut world.bodies, true);
 
+        let limits = cfg
+            .joint_limits
+            .then(|| std::array::from_fn(|j| model.joints()[j].limits_rad));
         Physics {
             world,
             bodies,
@@ -167,6 +172,8 @@ impl Physics {
             joint_dof,
             joint_axis,
             joint_parent,
+            limits,
+            limit_active: [false; NUM_JOINTS],
         }
     }
 
@@ -244,6 +251,36 @@ impl Physics {
             let body = &mut self.world.bodies[self.bodies[b]];
             body.reset_torques(false);
             body.add_torque(*t, false);
+        }
+    }
+
+    /// Gives Rapier the limit constraint of exactly the joints that are past a limit at `q`.
+    /// Rapier's multibody limit only pushes back once a joint is beyond it (a correction after
+    /// the fact), yet costs a mass-matrix solve in every step it exists; leaving it out while
+    /// the joint is inside its range changes nothing but the cost.
+    pub fn update_limit_constraints(&mut self, q: &[f32; NUM_JOINTS]) {
+        let Some(limits) = self.limits else { return };
+        let mb = self
+            .world
+            .multibody_joints
+            .get_multibody_mut(self.multibody)
+            .expect("the multibody exists");
+        for j in 0..NUM_JOINTS {
+            let [lo, hi] = limits[j];
+            let active = q[j] < lo || q[j] > hi;
+            if active != self.limit_active[j] {
+                let data = &mut mb
+                    .link_mut(self.body_link[j + 1])
+                    .expect("joint link")
+                    .joint
+                    .data;
+                if active {
+                    data.set_limits(JointAxis::AngX, [lo, hi]);
+                } else {
+                    data.limit_axes.remove(JointAxesMask::ANG_X);
+                }
+                self.limit_active[j] = active;
+            }
         }
     }
 

@@ -218,9 +218,11 @@ impl World {
         true
     }
 
-    /// PD torques from the current joint state, applied for the next physics step.
+    /// PD torques from the current joint state, applied for the next physics step, and the
+    /// joint limits that apply to it.
     fn apply_torques(&mut self) {
         self.compute_torques();
+        self.physics.update_limit_constraints(&self.scratch.q);
         self.physics.set_body_torques(&self.scratch.body_torque);
     }
 
@@ -323,6 +325,7 @@ mod tests {
             ours += alloc_count::count(|| assert!(w.begin_control_step()));
             for _ in 0..w.cfg.decimation {
                 ours += alloc_count::count(|| w.compute_torques());
+                ours += alloc_count::count(|| w.physics.update_limit_constraints(&w.scratch.q));
                 rapier += alloc_count::count(|| w.physics.set_body_torques(&w.scratch.body_torque));
                 rapier += alloc_count::count(|| w.physics.world.step());
                 ours += alloc_count::count(|| assert!(w.end_physics_step()));

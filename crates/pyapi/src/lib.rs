@@ -1,4 +1,5 @@
-//! Thin pyo3 skin over `stairdog_rl::VecEnv`: converts arrays and errors, adds no logic.
+//! Thin pyo3 skin over `stairdog_rl::VecEnv` and `stairdog_rl::policy::OnnxPolicy`: converts
+//! arrays and errors, adds no logic.
 
 use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -49,6 +50,18 @@ fn typed<'py, T: numpy::Element>(
         )));
     }
     Ok(arr.clone())
+}
+
+/// Borrow an output array for writing; a read-only or already-borrowed array is a ValueError.
+fn writable<'py, T: numpy::Element>(
+    arr: &Bound<'py, PyArrayDyn<T>>,
+    name: &str,
+) -> PyResult<numpy::PyReadwriteArrayDyn<'py, T>> {
+    arr.try_readwrite().map_err(|e| {
+        PyValueError::new_err(format!(
+            "{name} must be a writeable array not shared with another argument ({e})"
+        ))
+    })
 }
 
 /// N stair-climbing environments stepped in parallel in Rust.
@@ -146,6 +159,23 @@ impl VecEnv {
         PyArray1::from_vec(py, v)
     }
 
+    /// Set every env's curriculum level (int array [num_envs]); applies from each env's next episode.
+    fn set_levels(&mut self, levels: &Bound<'_, PyAny>) -> PyResult<()> {
+        let n = self.inner.num_envs();
+        let arr = typed::<i64>(levels, "levels", "int64", &[n])?;
+        let ro = arr.readonly();
+        let mut v = Vec::with_capacity(n);
+        for &l in ro.as_slice()? {
+            if l < 0 {
+                return Err(PyValueError::new_err(format!(
+                    "levels must be >= 0, got {l}"
+                )));
+            }
+            v.push(l as usize);
+        }
+        self.inner.set_levels(&v).map_err(to_py)
+    }
+
     /// Reset every env; returns observations float32 [num_envs, obs_dim].
     fn reset<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let obs = PyArray2::<f32>::zeros(py, [self.inner.num_envs(), self.inner.obs_dim()], false);
@@ -206,8 +236,12 @@ impl VecEnv {
         let tr = typed::<bool>(truncated, "truncated", "bool", &[n])?;
         let info = {
             let a = a.readonly();
-            let (mut o, mut r, mut te, mut tr) =
-                (o.readwrite(), r.readwrite(), te.readwrite(), tr.readwrite());
+            let (mut o, mut r, mut te, mut tr) = (
+                writable(&o, "obs")?,
+                writable(&r, "rewards")?,
+                writable(&te, "terminated")?,
+                writable(&tr, "truncated")?,
+            );
             let (a, o, r, te, tr) = (
                 a.as_slice()?,
                 o.as_slice_mut()?,
@@ -247,10 +281,65 @@ fn info_dict<'py>(
     Ok(d)
 }
 
+/// An exported ONNX policy run by tract, as the `eval` binary runs it.
+#[pyclass(module = "stairdog._native", name = "OnnxPolicy")]
+struct OnnxPolicy {
+    inner: stairdog_rl::policy::OnnxPolicy,
+}
+
+#[pymethods]
+impl OnnxPolicy {
+    /// Load `path` (ONNX with its sidecar JSON or embedded card); ValueError if unusable.
+    #[new]
+    fn new(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        let inner = py
+            .detach(|| stairdog_rl::policy::OnnxPolicy::load(&path))
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(OnnxPolicy { inner })
+    }
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.inner.obs_dim()
+    }
+    #[getter]
+    fn action_dim(&self) -> usize {
+        self.inner.action_dim()
+    }
+    #[getter]
+    fn path(&self) -> std::path::PathBuf {
+        self.inner.path().to_path_buf()
+    }
+
+    /// Actions float32 [n, action_dim] for observations float32 [n, obs_dim] (C-contiguous).
+    fn act<'py>(
+        &self,
+        py: Python<'py>,
+        obs: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let n = obs
+            .cast::<PyArrayDyn<f32>>()
+            .ok()
+            .and_then(|a| a.shape().first().copied())
+            .unwrap_or(0);
+        let o = typed::<f32>(obs, "obs", "float32", &[n, self.inner.obs_dim()])?;
+        let out = PyArray2::<f32>::zeros(py, [n, self.inner.action_dim()], false);
+        {
+            let o = o.readonly();
+            let mut a = out.readwrite();
+            let (o, a) = (o.as_slice()?, a.as_slice_mut()?);
+            let inner = &self.inner;
+            py.detach(|| inner.act(o, a))
+                .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        }
+        Ok(out)
+    }
+}
+
 /// The compiled core of stairdog.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<VecEnv>()?;
+    m.add_class::<OnnxPolicy>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

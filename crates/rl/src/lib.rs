@@ -8,9 +8,12 @@ pub mod curriculum;
 pub mod env;
 pub mod episode;
 pub mod error;
+pub mod eval;
 pub mod geom;
 pub mod metrics;
 pub mod obs;
+pub mod policy;
+pub mod record;
 pub mod reward;
 pub mod vec_env;
 

@@ -167,7 +167,11 @@ fn run(cli: &Cli) -> Result<bool, Failure> {
                 "--compare-stages takes a folder (--policies), not --policy".into(),
             ));
         }
-        let plan = eval::plan_stages(&cli.policies, &runner.eval().terrains, &runner.eval().levels)?;
+        let plan = eval::plan_stages(
+            &cli.policies,
+            &runner.eval().terrains,
+            &runner.eval().levels,
+        )?;
         (plan.policies, plan.jobs, plan.notes)
     } else {
         protocol_plan(cli, runner.eval())?
@@ -200,8 +204,12 @@ fn run(cli: &Cli) -> Result<bool, Failure> {
     let out = run_with_bar(&runner, &policies, &jobs, cli)?;
     if cli.compare_stages {
         eval::write_stages(&cli.out, &runner, &policies, &notes, &out)?;
-        let staged: Vec<(u8, eval::CellResult)> =
-            out.stages.iter().copied().zip(out.results.iter().cloned()).collect();
+        let staged: Vec<(u8, eval::CellResult)> = out
+            .stages
+            .iter()
+            .copied()
+            .zip(out.results.iter().cloned())
+            .collect();
         println!("\n{}", report::stages_markdown(&staged));
     } else {
         eval::write_protocol(&cli.out, &runner, &policies, &notes, &out)?;
@@ -217,7 +225,11 @@ fn run(cli: &Cli) -> Result<bool, Failure> {
         out.results.len(),
         out.wall_s
     );
-    let written = if cli.compare_stages { "stages.csv, stages.json" } else { "metrics.csv, metrics.json, episodes.csv" };
+    let written = if cli.compare_stages {
+        "stages.csv, stages.json"
+    } else {
+        "metrics.csv, metrics.json, episodes.csv"
+    };
     println!("wrote {written} in {}", cli.out.display());
     if out.interrupted {
         eprintln!(
@@ -230,12 +242,19 @@ fn run(cli: &Cli) -> Result<bool, Failure> {
 }
 
 /// Policies and jobs of the protocol: every type x level, with the policy chosen for the type.
-fn protocol_plan(cli: &Cli, e: &EvalCfg) -> Result<(Vec<PathBuf>, Vec<Job>, Vec<String>), Failure> {
+/// Policy files, jobs (indices into the files) and notes for the user.
+type Plan = (Vec<PathBuf>, Vec<Job>, Vec<String>);
+
+fn protocol_plan(cli: &Cli, e: &EvalCfg) -> Result<Plan, Failure> {
     let assignments = match &cli.policy {
         Some(p) => e
             .terrains
             .iter()
-            .map(|&kind| eval::Assignment { kind, path: p.clone(), note: None })
+            .map(|&kind| eval::Assignment {
+                kind,
+                path: p.clone(),
+                note: None,
+            })
             .collect(),
         None => eval::assign_from_dir(&cli.policies, &e.terrains)?,
     };
@@ -250,10 +269,19 @@ fn protocol_plan(cli: &Cli, e: &EvalCfg) -> Result<(Vec<PathBuf>, Vec<Job>, Vec<
                 paths.len() - 1
             }
         };
-        let stage = if a.path.file_name().is_some_and(|n| n == eval::STAGE1_FILE) { 1 } else { 2 };
+        let stage = if a.path.file_name().is_some_and(|n| n == eval::STAGE1_FILE) {
+            1
+        } else {
+            2
+        };
         notes.extend(a.note);
         for &level in &e.levels {
-            jobs.push(Job { policy, kind: a.kind, level, stage });
+            jobs.push(Job {
+                policy,
+                kind: a.kind,
+                level,
+                stage,
+            });
         }
     }
     Ok((paths, jobs, notes))
@@ -266,7 +294,11 @@ fn run_with_bar(
     cli: &Cli,
 ) -> Result<RunOutput, Failure> {
     let total = (jobs.len() * runner.eval().episodes) as u64;
-    let bar = if cli.quiet { ProgressBar::hidden() } else { ProgressBar::new(total) };
+    let bar = if cli.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(total)
+    };
     bar.set_style(
         ProgressStyle::with_template(
             "{spinner} [{elapsed_precise}] {bar:32} {pos}/{len} episodes ({per_sec}, eta {eta}) {msg}",

@@ -46,11 +46,22 @@ pub fn wilson_interval(k: usize, n: usize) -> (f64, f64) {
         return (0.0, 1.0);
     }
     let z = 1.959_963_984_540_054_f64;
-    let (n, p) = (n as f64, k as f64 / n as f64);
-    let denom = 1.0 + z * z / n;
-    let centre = (p + z * z / (2.0 * n)) / denom;
-    let half = z * ((p * (1.0 - p) / n) + z * z / (4.0 * n * n)).sqrt() / denom;
-    ((centre - half).max(0.0), (centre + half).min(1.0))
+    let (nf, p) = (n as f64, k as f64 / n as f64);
+    let denom = 1.0 + z * z / nf;
+    let centre = (p + z * z / (2.0 * nf)) / denom;
+    let half = z * ((p * (1.0 - p) / nf) + z * z / (4.0 * nf * nf)).sqrt() / denom;
+    // At k = 0 (k = n) the bound is exactly 0 (1); rounding would leave it a hair off.
+    let lo = if k == 0 {
+        0.0
+    } else {
+        (centre - half).max(0.0)
+    };
+    let hi = if k == n {
+        1.0
+    } else {
+        (centre + half).min(1.0)
+    };
+    (lo, hi)
 }
 
 fn mean(it: impl Iterator<Item = f64>) -> f64 {
@@ -127,6 +138,12 @@ mod tests {
             (lo - 0.4902).abs() < 1e-3 && (hi - 0.9433).abs() < 1e-3,
             "{lo} {hi}"
         );
+        // No success: the interval starts exactly at 0 (and contains the rate).
+        for n in [3, 7, 300] {
+            let (lo, hi) = wilson_interval(0, n);
+            assert_eq!(lo, 0.0);
+            assert!(hi > 0.0 && hi < 1.0);
+        }
         let (lo, hi) = wilson_interval(300, 300);
         // all successes: upper end 1, lower end n / (n + z^2) = 0.98736
         assert!(

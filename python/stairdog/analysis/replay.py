@@ -23,17 +23,31 @@ from stairdog.analysis.mcap_read import Episode, check_crcs, read_episodes  # no
 
 def _height_map(ax: plt.Axes, ep: Episode) -> None:
     """Draw the mesh's triangles from below to above (painter's order), coloured by height:
-    what remains visible is the top surface, i.e. the height map."""
+    what remains visible is the top surface, i.e. the height map. Colours span the floor to the
+    top of the flight (the centerline's highest point); walls above it saturate."""
     if len(ep.mesh_indices) == 0:
         return
     tris = ep.mesh_points[ep.mesh_indices]  # [T, 3, 3]
-    order = np.argsort(tris[:, :, 2].max(axis=1), kind="stable")
-    tris = tris[order]
-    heights = tris[:, :, 2].mean(axis=1)
-    polys = PolyCollection(tris[:, :, :2], array=heights, cmap="Greys", edgecolors="none", antialiased=False)
-    polys.set_clim(heights.min(), max(heights.max(), heights.min() + 1e-3))
+    top = tris[:, :, 2].max(axis=1)
+    order = np.argsort(top, kind="stable")
+    tris, top = tris[order], top[order]
+    polys = PolyCollection(tris[:, :, :2], array=top, cmap="viridis", edgecolors="none", antialiased=False)
+    lo = 0.0 if top.max() >= 0.0 else top.min()
+    hi = ep.centerline[:, 2].max() if len(ep.centerline) else top.max()
+    polys.set_clim(lo, max(hi, lo + 1e-3))
     ax.add_collection(polys)
     plt.colorbar(polys, ax=ax, label="terrain height (m)", shrink=0.8)
+
+
+def _view(ax: plt.Axes, ep: Episode, path: np.ndarray, margin_m: float = 1.5) -> None:
+    """Frame the stairs (centerline), the path and the goal, not the whole floor slab."""
+    xy = [ep.centerline[:, :2]] if len(ep.centerline) else []
+    if len(path):
+        xy.append(path[:, :2])
+    xy.append(np.array([ep.goal[:2]]))
+    pts = np.concatenate(xy)
+    ax.set_xlim(pts[:, 0].min() - margin_m, pts[:, 0].max() + margin_m)
+    ax.set_ylim(pts[:, 1].min() - margin_m, pts[:, 1].max() + margin_m)
 
 
 def plot_episode(ep: Episode, out: str | Path) -> Path:
@@ -52,8 +66,8 @@ def plot_episode(ep: Episode, out: str | Path) -> Path:
     gx, gy, gyaw = ep.goal
     top.plot(gx, gy, "*", color="#2ca02c", ms=14, label="goal")
     top.annotate("", xy=(gx + 0.4 * np.cos(gyaw), gy + 0.4 * np.sin(gyaw)), xytext=(gx, gy), arrowprops={"arrowstyle": "->", "color": "#2ca02c", "lw": 2})
+    _view(top, ep, path)
     top.set_aspect("equal")
-    top.autoscale_view()
     top.set_xlabel("x (m)")
     top.set_ylabel("y (m)")
     outcome = ep.end_reason or "cut short"

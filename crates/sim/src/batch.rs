@@ -13,11 +13,13 @@ use crate::world::World;
 
 /// N worlds stepped together with rayon on `threads` threads. Each world is stepped by one
 /// thread from start to end and shares nothing mutable with the others, so results are
-/// bit-identical whatever the thread count.
+/// bit-identical whatever the thread count. With one thread the worlds are stepped on the
+/// calling thread itself: no pool, no hand-over to a worker at every step.
 pub struct WorldBatch {
     worlds: Vec<World>,
     status: Vec<StepStatus>,
-    pool: rayon::ThreadPool,
+    /// `None` for a single thread.
+    pool: Option<rayon::ThreadPool>,
 }
 
 impl WorldBatch {
@@ -32,17 +34,21 @@ impl WorldBatch {
         if threads == 0 {
             return Err(SimError::Batch("threads must be at least 1".into()));
         }
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .thread_name(|i| format!("stairdog-sim-{i}"))
-            .build()
-            .map_err(|e| SimError::Batch(format!("cannot start {threads} threads: {e}")))?;
-        let worlds = pool.install(|| {
-            (0..num_worlds)
-                .into_par_iter()
-                .map(|_| World::new(model.clone(), cfg))
-                .collect()
-        });
+        let pool = if threads == 1 {
+            None
+        } else {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .thread_name(|i| format!("stairdog-sim-{i}"))
+                .build()
+                .map_err(|e| SimError::Batch(format!("cannot start {threads} threads: {e}")))?;
+            Some(pool)
+        };
+        let new_world = |_| World::new(model.clone(), cfg);
+        let worlds = match &pool {
+            Some(pool) => pool.install(|| (0..num_worlds).into_par_iter().map(new_world).collect()),
+            None => (0..num_worlds).map(new_world).collect(),
+        };
         Ok(WorldBatch {
             worlds,
             status: vec![StepStatus::Ok; num_worlds],
@@ -60,9 +66,9 @@ impl WorldBatch {
         self.worlds.is_empty()
     }
 
-    /// Number of threads of the pool.
+    /// Number of threads stepping the worlds.
     pub fn num_threads(&self) -> usize {
-        self.pool.current_num_threads()
+        self.pool.as_ref().map_or(1, |p| p.current_num_threads())
     }
 
     /// The worlds.
@@ -77,9 +83,7 @@ impl WorldBatch {
 
     /// Gives every world `terrain`.
     pub fn set_terrain_all(&mut self, terrain: &Arc<TerrainShapes>) {
-        let worlds = &mut self.worlds;
-        self.pool
-            .install(|| worlds.par_iter_mut().for_each(|w| w.set_terrain(terrain)));
+        self.for_each(&[], |w, _, _| w.set_terrain(terrain));
     }
 
     /// Resets world `i` (see [`World::reset`]).
@@ -103,16 +107,9 @@ impl WorldBatch {
             NUM_JOINTS * self.worlds.len(),
             "WorldBatch::step needs 12 targets per world"
         );
-        let (worlds, status) = (&mut self.worlds, &mut self.status);
-        self.pool.install(|| {
-            worlds
-                .par_iter_mut()
-                .zip(status.par_iter_mut())
-                .zip(targets.par_chunks_exact(NUM_JOINTS))
-                .for_each(|((world, status), q)| {
-                    world.set_joint_targets(q.try_into().expect("chunks of 12"));
-                    *status = world.step();
-                })
+        self.for_each(targets, |world, q, status| {
+            world.set_joint_targets(q.try_into().expect("chunks of 12"));
+            *status = world.step();
         });
         &self.status
     }
@@ -130,5 +127,31 @@ impl WorldBatch {
     /// The states of all worlds, in order.
     pub fn states(&self) -> impl Iterator<Item = &RobotState> {
         self.worlds.iter().map(World::state)
+    }
+
+    /// Runs `f` on every world with its 12 targets (empty if `targets` is) and its status, on
+    /// the pool or, for one thread, right here.
+    fn for_each(
+        &mut self,
+        targets: &[f32],
+        f: impl Fn(&mut World, &[f32], &mut StepStatus) + Sync,
+    ) {
+        let chunk = if targets.is_empty() { 0 } else { NUM_JOINTS };
+        let target = |i: usize| &targets[i * chunk..(i + 1) * chunk];
+        let (worlds, status) = (&mut self.worlds, &mut self.status);
+        match &self.pool {
+            Some(pool) => pool.install(|| {
+                worlds
+                    .par_iter_mut()
+                    .zip(status.par_iter_mut())
+                    .enumerate()
+                    .for_each(|(i, (w, s))| f(w, target(i), s))
+            }),
+            None => worlds
+                .iter_mut()
+                .zip(status.iter_mut())
+                .enumerate()
+                .for_each(|(i, (w, s))| f(w, target(i), s)),
+        }
     }
 }

@@ -22,8 +22,8 @@ import torch  # noqa: E402
 
 torch.set_num_threads(1)  # the test machine is small and shared
 
-# The one line to switch the tests to the real env: "fake" -> "native".
-ENV_BACKEND = os.environ.get("STAIRDOG_TEST_ENV", "fake")
+# The real binding by default; STAIRDOG_TEST_ENV=fake runs the learner tests on the numpy double.
+ENV_BACKEND = os.environ.get("STAIRDOG_TEST_ENV", "native")
 
 STAGE1 = REPO / "configs" / "stage1_pyramid.toml"
 

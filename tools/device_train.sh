@@ -12,6 +12,10 @@ fi
 nvidia-smi -L 2>/dev/null; echo "cores: $(nproc)"
 python -c "import torch, rsl_rl, stairdog; print('torch', torch.__version__, 'cuda', torch.cuda.is_available())" || exit 1
 mkdir -p "$OUT"
+if [ -x .carry/bench ] && [ -n "${BENCH:-}" ]; then
+  .carry/bench sim --worlds 4096 --threads "$(nproc)" --terrain stairs --steps 50 | tee "$OUT/bench_sim.md"
+  .carry/bench env --envs 4096 --threads "$(nproc)" --steps 50 --terrain pyramid,spiral | tee "$OUT/bench_env.md"
+fi
 args=(--config "$CONFIG" --num-envs "$NUM_ENVS" --device "${DEVICE:-cuda}" --run-name "$RUN" --max-iterations "${MAX_ITERS:-100000}")
 if [ -n "${RESUME:-}" ]; then args=(--resume "runs/$RUN" --device "${DEVICE:-cuda}" --max-iterations "${MAX_ITERS:-100000}"); fi
 timeout -s INT "$BUDGET_S" python -m stairdog.train "${args[@]}" 2>&1 | tr '\r' '\n' | grep -v '^\s*$' | awk 'NR % 10 == 1' | tee "$OUT/train.log"

@@ -41,6 +41,56 @@ pub struct Shared {
     pub qd_soft_limits: [f32; 12],
     /// Train or eval.
     pub mode: Mode,
+    /// Accumulate per-phase wall time in every env (for `bench env`; costs a few clock reads per
+    /// step).
+    pub profile: bool,
+}
+
+/// Wall time spent in each phase of [`Env::step`], summed over steps (nanoseconds).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PhaseTimes {
+    /// `World::step`: the physics (decimation x Rapier steps, PD torques, contacts).
+    pub physics_ns: u64,
+    /// Task quantities and the reward table.
+    pub reward_ns: u64,
+    /// Episode ends: statistics, curriculum, terrain swap, spawn.
+    pub reset_ns: u64,
+    /// Writing the observation (473 height samples, noise).
+    pub obs_ns: u64,
+    /// Control steps timed.
+    pub steps: u64,
+}
+
+impl PhaseTimes {
+    /// Sum of two.
+    pub fn add(&mut self, o: &PhaseTimes) {
+        self.physics_ns += o.physics_ns;
+        self.reward_ns += o.reward_ns;
+        self.reset_ns += o.reset_ns;
+        self.obs_ns += o.obs_ns;
+        self.steps += o.steps;
+    }
+}
+
+/// A clock that reads nothing when profiling is off.
+struct Lap(Option<std::time::Instant>);
+
+impl Lap {
+    fn start(on: bool) -> Lap {
+        Lap(on.then(std::time::Instant::now))
+    }
+    /// Nanoseconds since the last lap (0 when off), restarting the clock.
+    fn lap(&mut self) -> u64 {
+        match self.0.as_mut() {
+            Some(t) => {
+                let now = std::time::Instant::now();
+                let d = now.duration_since(*t).as_nanos() as u64;
+                *t = now;
+                d
+            }
+            None => 0,
+        }
+    }
 }
 
 impl Shared {
@@ -73,6 +123,7 @@ impl Shared {
             q_soft_limits,
             qd_soft_limits,
             mode,
+            profile: false,
         })
     }
 }
@@ -104,6 +155,8 @@ pub struct Env {
     pub finished: Option<EpisodeStats>,
     /// Non-finite resets so far.
     pub non_finite_resets: u64,
+    /// Per-phase time, accumulated when `Shared::profile` is on.
+    pub times: PhaseTimes,
 }
 
 impl Env {
@@ -138,6 +191,7 @@ impl Env {
             per_term: vec![0.0; sh.rewards.len()],
             finished: None,
             non_finite_resets: 0,
+            times: PhaseTimes::default(),
         };
         env.reset_episode(sh);
         env
@@ -235,7 +289,11 @@ impl Env {
             target[j] = sh.default_q[j] + cfg.action.scale * a[j];
         }
         self.world.set_joint_targets(&target);
-        if self.world.step() == StepStatus::NonFinite {
+        let mut clock = Lap::start(sh.profile);
+        let status = self.world.step();
+        self.times.physics_ns += clock.lap();
+        self.times.steps += 1;
+        if status == StepStatus::NonFinite {
             self.non_finite_resets += 1;
             self.finish(sh, EndReason::NonFinite, 0.0, 0.0);
             self.reset_episode(sh);
@@ -299,6 +357,7 @@ impl Env {
             terminated: fell,
             truncated: !fell && (timeout || stop_success),
         };
+        self.times.reward_ns += clock.lap();
         if fell || timeout || stop_success {
             let reason = if fell {
                 EndReason::Fall
@@ -309,8 +368,10 @@ impl Env {
             };
             self.finish(sh, reason, d_goal, yaw_err.abs());
             self.reset_episode(sh);
+            self.times.reset_ns += clock.lap();
         }
         self.write_obs(sh, obs);
+        self.times.obs_ns += clock.lap();
         out
     }
 

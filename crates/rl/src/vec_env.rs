@@ -2,7 +2,7 @@
 
 use crate::bank::TerrainBank;
 use crate::cfg::EnvCfg;
-use crate::env::{Env, Mode, Shared, StepOut};
+use crate::env::{Env, Mode, PhaseTimes, Shared, StepOut};
 use crate::episode::{EndReason, EpisodeStats};
 use crate::error::EnvError;
 use crate::obs::ObsLayout;
@@ -123,12 +123,31 @@ impl VecEnv {
         check_len("levels", levels.len(), self.envs.len(), self.envs.len(), 1)?;
         let n = self.shared.bank.num_levels();
         if let Some((i, l)) = levels.iter().enumerate().find(|(_, l)| **l >= n) {
-            return Err(EnvError::Config(crate::ConfigError::Invalid(format!("level {l} of env {i} is not below {n}"))));
+            return Err(EnvError::Config(crate::ConfigError::Invalid(format!(
+                "level {l} of env {i} is not below {n}"
+            ))));
         }
         for (e, &l) in self.envs.iter_mut().zip(levels) {
             e.set_level(l);
         }
         Ok(())
+    }
+
+    /// Turn per-phase timing on or off (see [`PhaseTimes`]) and clear the accumulated times.
+    pub fn set_profiling(&mut self, on: bool) {
+        self.shared.profile = on;
+        for e in &mut self.envs {
+            e.times = PhaseTimes::default();
+        }
+    }
+
+    /// Per-phase times summed over all envs (thread time, not wall time).
+    pub fn phase_times(&self) -> PhaseTimes {
+        let mut t = PhaseTimes::default();
+        for e in &self.envs {
+            t.add(&e.times);
+        }
+        t
     }
 
     /// Reset every env and write the first observations.

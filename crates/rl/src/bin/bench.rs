@@ -1,13 +1,16 @@
 //! Workspace benchmarks: `bench sim` times the physics alone (worlds of the Go2 under an
-//! open-loop gait); `bench env` will time the whole decision process (observations, rewards,
-//! resets) once it has a benchmark of its own.
+//! open-loop gait); `bench env` times the whole decision process (physics, observations,
+//! rewards, resets) per terrain type.
 //!
 //!     cargo run --release --bin bench -- sim --worlds 256 --threads 2 --terrain stairs [--json]
+//!     cargo run --release --bin bench -- env --envs 256 --threads 2 [--terrain spiral] [--json]
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+#[path = "bench/env.rs"]
+mod env;
 #[path = "bench/sim.rs"]
 mod sim;
 
@@ -25,12 +28,14 @@ struct Cli {
 enum Command {
     /// Physics only: many Go2 worlds stepped in parallel under an open-loop gait.
     Sim(sim::SimArgs),
-    // Env(env::EnvArgs): the full environment step, added with its benchmark.
+    /// The whole environment step (physics, observations, rewards, resets), per terrain type.
+    Env(env::EnvArgs),
 }
 
 fn main() -> ExitCode {
     let result = match Cli::parse().command {
         Command::Sim(args) => sim::run(&args),
+        Command::Env(args) => env::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

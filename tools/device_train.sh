@@ -17,7 +17,7 @@ if [ -x .carry/bench ] && [ -n "${BENCH:-}" ]; then
   .carry/bench env --envs 4096 --threads "$(nproc)" --steps 50 --terrain pyramid,spiral | tee "$OUT/bench_env.md"
 fi
 args=(--config "$CONFIG" --num-envs "$NUM_ENVS" --device "${DEVICE:-cuda}" --run-name "$RUN" --max-iterations "${MAX_ITERS:-100000}")
-if [ -n "${RESUME:-}" ]; then args=(--resume "runs/$RUN" --device "${DEVICE:-cuda}" --max-iterations "${MAX_ITERS:-100000}"); fi
+if [ -n "${RESUME:-}" ]; then args=(--resume "runs/$RUN" --num-envs "$NUM_ENVS" --device "${DEVICE:-cuda}" --max-iterations "${MAX_ITERS:-100000}"); fi
 timeout -s INT "$BUDGET_S" python -m stairdog.train "${args[@]}" 2>&1 | tr '\r' '\n' | grep -v '^\s*$' | awk 'NR % 10 == 1' | tee "$OUT/train.log"
 python -m stairdog.export "runs/$RUN" --out "$OUT/$RUN.onnx" 2>&1 | tail -3
 cp "runs/$RUN/metrics.csv" "runs/$RUN/config.toml" "runs/$RUN/command.txt" "$OUT/" 2>/dev/null

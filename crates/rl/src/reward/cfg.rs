@@ -24,6 +24,12 @@ pub struct RewardCfg {
     pub soft_joint_pos_limit: f32,
     /// Soft joint-velocity limits as a fraction of the URDF limit. Default 0.9.
     pub soft_joint_vel_limit: f32,
+    /// Clip the sum of all terms but `termination` at zero each control step, then add the
+    /// termination penalty (legged_gym's `only_positive_rewards`). Early in training the
+    /// regularisation penalties outweigh the navigation reward, so without the clip an episode
+    /// cut short by a fall is worth more than one lived through and PPO learns to fall.
+    /// Per-term logs keep the unclipped contributions. Default false.
+    pub clip_negative_total: bool,
     /// Term name -> weight (per second). Zero weights are skipped; an unknown name is an error.
     /// Default: the stage-1 table of [`RewardCfg::stage1_weights`].
     pub weights: BTreeMap<String, f32>,
@@ -66,6 +72,7 @@ impl Default for RewardCfg {
             sigma_path_m: 2.0,
             soft_joint_pos_limit: 0.95,
             soft_joint_vel_limit: 0.9,
+            clip_negative_total: false,
             weights: Self::stage1_weights(),
         }
     }

@@ -41,6 +41,8 @@ pub struct RewardTable {
     names: Vec<&'static str>,
     fns: Vec<TermFn>,
     weights: Vec<f32>,
+    /// Index of the `termination` term among the active ones, if active.
+    termination: Option<usize>,
     cfg: RewardCfg,
 }
 
@@ -51,6 +53,7 @@ impl RewardTable {
             names: vec![],
             fns: vec![],
             weights: vec![],
+            termination: None,
             cfg: cfg.clone(),
         };
         for (name, &w) in &cfg.weights {
@@ -67,6 +70,9 @@ impl RewardTable {
                 )));
             }
             if w != 0.0 {
+                if n == "termination" {
+                    t.termination = Some(t.names.len());
+                }
                 t.names.push(n);
                 t.fns.push(f);
                 t.weights.push(w);
@@ -91,15 +97,22 @@ impl RewardTable {
     }
 
     /// Total reward of one control step of `dt_s` seconds; writes each term's weighted
-    /// contribution into `per_term` (same order as [`Self::names`]).
+    /// contribution into `per_term` (same order as [`Self::names`]). With
+    /// [`RewardCfg::clip_negative_total`] the sum of all terms but `termination` is clipped at
+    /// zero before the termination penalty is added; `per_term` stays unclipped.
     pub fn compute(&self, ctx: &RewardCtx, dt_s: f32, per_term: &mut [f32]) -> f32 {
         let mut total = 0.0;
         for (i, (f, w)) in self.fns.iter().zip(self.weights.iter()).enumerate() {
             let r = w * f(ctx, &self.cfg) * dt_s;
             per_term[i] = r;
-            total += r;
+            if Some(i) != self.termination {
+                total += r;
+            }
         }
-        total
+        if self.cfg.clip_negative_total {
+            total = f32::max(total, 0.0);
+        }
+        total + self.termination.map_or(0.0, |i| per_term[i])
     }
 }
 

@@ -119,6 +119,27 @@ fn table_weights_scale_by_dt_and_skip_zeros() {
 }
 
 #[test]
+fn clipped_total_is_never_negative_but_keeps_the_termination_penalty() {
+    let mut cfg = RewardCfg::default();
+    cfg.weights.clear();
+    cfg.weights.insert("flying_all_feet".into(), -1.0);
+    cfg.weights.insert("termination".into(), -50.0);
+    let mut c = ctx();
+    c.feet_contact = [false; 4];
+    let mut per = [0.0; 2];
+    // Unclipped: the flying penalty and no termination.
+    let t = RewardTable::new(&cfg).unwrap();
+    close(t.compute(&c, 0.02, &mut per), -0.02);
+    cfg.clip_negative_total = true;
+    let t = RewardTable::new(&cfg).unwrap();
+    close(t.compute(&c, 0.02, &mut per), 0.0);
+    close(per[0], -0.02); // the log keeps the raw contribution
+    // A fall: the penalty is added after the clip.
+    c.terminated = true;
+    close(t.compute(&c, 0.02, &mut per), -50.0 * 0.02);
+}
+
+#[test]
 fn unknown_term_is_an_error_naming_it() {
     let mut cfg = RewardCfg::default();
     cfg.weights.insert("no_such_term".into(), 1.0);

@@ -1,11 +1,13 @@
-//! Thin pyo3 skin over `stairdog_rl::VecEnv` and `stairdog_rl::policy::OnnxPolicy`: converts
-//! arrays and errors, adds no logic.
+//! Thin pyo3 skin over `stairdog_rl::VecEnv`, `stairdog_rl::policy::OnnxPolicy` and, for
+//! benchmarks, `stairdog_sim::WorldBatch` (`SimBatch`): converts arrays and errors, adds no logic.
 
 use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use stairdog_rl::{EnvError, StepInfo};
+
+mod sim_bench;
 
 fn to_py(e: EnvError) -> PyErr {
     match e {
@@ -340,6 +342,7 @@ impl OnnxPolicy {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<VecEnv>()?;
     m.add_class::<OnnxPolicy>()?;
+    m.add_class::<sim_bench::SimBatch>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

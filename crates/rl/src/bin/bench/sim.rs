@@ -4,10 +4,8 @@ use std::error::Error;
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
-use stairdog_sim::fixtures::{self, Gait, TestStairs};
-use stairdog_sim::{
-    NUM_JOINTS, ResetState, RobotModel, SimCfg, StepStatus, TerrainShapes, WorldBatch,
-};
+use stairdog_sim::fixtures::{BenchScenario, BenchTerrain, Gait};
+use stairdog_sim::{NUM_JOINTS, RobotModel, SimCfg, StepStatus, WorldBatch};
 
 #[derive(Args)]
 pub struct SimArgs {
@@ -52,45 +50,30 @@ pub fn run(args: &SimArgs) -> Result<(), Box<dyn Error>> {
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let gait = match (args.gait, args.terrain) {
-        (Some(GaitArg::Stand), _) => Gait::Stand,
-        (Some(GaitArg::Trot), _) | (None, Terrain::Flat) => Gait::Trot,
-        (Some(GaitArg::March), _) | (None, Terrain::Stairs) => Gait::March,
+    let mut scenario = BenchScenario::new(match args.terrain {
+        Terrain::Flat => BenchTerrain::Flat,
+        Terrain::Stairs => BenchTerrain::Stairs,
+    });
+    scenario.gait = match args.gait {
+        Some(GaitArg::Stand) => Gait::Stand,
+        Some(GaitArg::Trot) => Gait::Trot,
+        Some(GaitArg::March) => Gait::March,
+        None => scenario.gait,
     };
     let model = RobotModel::go2()?;
     let cfg = SimCfg::default();
-    let stairs = TestStairs::default();
-    let shapes = match args.terrain {
-        Terrain::Flat => TerrainShapes::new(&fixtures::flat_ground())?,
-        Terrain::Stairs => TerrainShapes::new(&stairs.pieces())?,
-    };
-    let height = |x: f32, y: f32| {
-        if args.terrain == Terrain::Stairs {
-            stairs.height_at(x, y)
-        } else {
-            0.0
-        }
-    };
 
     let rss_before = rss_bytes();
     let mut batch = WorldBatch::new(model.clone(), &cfg, args.worlds, threads)?;
-    batch.set_terrain_all(&shapes);
+    batch.set_terrain_all(&scenario.terrain_shapes()?);
     let reset_start = Instant::now();
-    for i in 0..args.worlds {
-        let s = start_state(&model, args.terrain, i);
-        let s = fixtures::place_feet(&mut batch.worlds_mut()[i], s, height, 0.005);
-        batch.reset(i, &s);
-    }
-    // Two resets per world above (placing, then the real one).
+    scenario.reset_batch(&mut batch);
+    // Two resets per world (placing the feet, then the real one).
     let reset_us = reset_start.elapsed().as_secs_f64() * 1e6 / (2 * args.worlds.max(1)) as f64;
 
     let mut targets = vec![0.0f32; NUM_JOINTS * args.worlds];
     let mut control_step = |batch: &mut WorldBatch, k: usize| {
-        for (i, q) in targets.chunks_exact_mut(NUM_JOINTS).enumerate() {
-            // Each world on its own phase, so contacts change at different times.
-            let t = k as f32 * cfg.control_dt_s() + 0.037 * i as f32;
-            q.copy_from_slice(&gait.targets(&model, t));
-        }
+        scenario.fill_targets(&model, k, cfg.control_dt_s(), &mut targets);
         batch
             .step(&targets)
             .iter()
@@ -111,19 +94,9 @@ pub fn run(args: &SimArgs) -> Result<(), Box<dyn Error>> {
 
     let control = (args.worlds * args.steps) as f64 / secs;
     let physics = control * cfg.decimation as f64;
-    let fallen = batch
-        .states()
-        .filter(|s| {
-            s.contact.base
-                || s.contact.head
-                || s.base_pos[2] - height(s.base_pos[0], s.base_pos[1]) < 0.15
-        })
-        .count();
-    let terrain = match args.terrain {
-        Terrain::Flat => "flat",
-        Terrain::Stairs => "stairs",
-    };
-    let gait_name = format!("{gait:?}").to_lowercase();
+    let fallen = batch.states().filter(|s| scenario.fallen(s)).count();
+    let terrain = scenario.terrain.name();
+    let gait_name = format!("{:?}", scenario.gait).to_lowercase();
     if args.json {
         let report = serde_json::json!({
             "worlds": args.worlds,
@@ -174,28 +147,6 @@ pub fn run(args: &SimArgs) -> Result<(), Box<dyn Error>> {
         );
     }
     Ok(())
-}
-
-/// World `i`'s start: on the stairs, trunk pitched with them and legs upright, spread over the
-/// first seven step pairs and across the width; on flat ground, a grid.
-fn start_state(model: &RobotModel, terrain: Terrain, i: usize) -> ResetState {
-    let y = -0.4 + 0.1 * (i % 9) as f32;
-    match terrain {
-        Terrain::Flat => ResetState::standing(model, [1.5 * (i / 9) as f32, 3.0 * y, 0.5]),
-        Terrain::Stairs => {
-            let pitch: f32 = -0.32;
-            let mut q = model.default_pose();
-            for leg in 0..4 {
-                q[3 * leg + 1] -= pitch;
-            }
-            let x = 0.95 + 0.3 * (i % 7) as f32;
-            ResetState {
-                base_quat: [0.0, (pitch / 2.0).sin(), 0.0, (pitch / 2.0).cos()],
-                q,
-                ..ResetState::standing(model, [x, y, 0.5 + 0.1 * (i % 7) as f32])
-            }
-        }
-    }
 }
 
 /// Resident set size of this process, bytes (0 where /proc is unavailable).

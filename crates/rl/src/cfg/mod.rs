@@ -39,7 +39,7 @@ impl EnvCfg {
         if t.terrains.is_empty() {
             return Err(ConfigError::Invalid("task.terrains is empty".into()));
         }
-        if !(t.episode_length_s > 0.0) {
+        if t.episode_length_s.is_nan() || t.episode_length_s <= 0.0 {
             return Err(ConfigError::Invalid(format!(
                 "task.episode_length_s = {} must be > 0",
                 t.episode_length_s
@@ -55,7 +55,7 @@ impl EnvCfg {
                 "task.variants_per_level must be >= 1".into(),
             ));
         }
-        if !(self.action.scale > 0.0) {
+        if self.action.scale.is_nan() || self.action.scale <= 0.0 {
             return Err(ConfigError::Invalid(format!(
                 "action.scale = {} must be > 0",
                 self.action.scale

@@ -9,15 +9,18 @@ use crate::error::SimError;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SimCfg {
-    /// Physics time step, seconds. Default 0.005 (200 Hz).
+    /// Physics time step, seconds. Default 0.005 (200 Hz), the fidelity reference: 10 ms and
+    /// 6.67 ms steps fail its fidelity bar (docs/perf.md, "Physics rate and fidelity").
     pub dt_s: f32,
     /// Physics steps per control step; the PD law runs at every physics step. Default 4
     /// (50 Hz control).
     pub decimation: u32,
     /// PD stiffness, N m/rad. Default 25 (Isaac Lab's Go2 actuator).
     pub kp: f32,
-    /// PD damping, N m s/rad. Default 0.5. Explicit PD chatters once
-    /// `kd * dt_s * diag(M^-1)` exceeds about 2 (`kd` above about 1.3 for the Go2 calves).
+    /// PD damping, N m s/rad. Default 0.5. Explicit PD has a sign-alternating mode once
+    /// `kd * dt_s * diag(M^-1)` exceeds 1 (`kd` above about 0.67 at 5 ms for the Go2 calves,
+    /// whose `diag(M^-1)` is about 300) and diverges once `(kd dt_s + kp dt_s^2 / 2) diag(M^-1)`
+    /// reaches 2 (see `fidelity::StepResponse`).
     pub kd: f32,
     /// DC motor torque at zero speed, N m. Default 23.5. The torque available in the
     /// direction of motion falls linearly to zero at `velocity_limit_rad_s`.

@@ -32,6 +32,7 @@ mod batch;
 mod cfg;
 mod contacts;
 mod error;
+pub mod fidelity;
 pub mod fixtures;
 mod frames;
 mod inertia;

@@ -155,7 +155,7 @@ impl World {
 
     /// `diag(M^-1)` of the 12 joints at the current configuration, 1/(kg m^2): the joint
     /// acceleration per N m of torque on that joint alone, base free. For choosing gains:
-    /// explicit PD chatters once `kd * dt_s * diag(M^-1)` exceeds about 2.
+    /// explicit PD chatters once `kd * dt_s * diag(M^-1)` exceeds 1 (see [`SimCfg::kd`]).
     pub fn joint_inverse_inertia(&mut self) -> [f32; NUM_JOINTS] {
         self.physics.joint_inverse_inertia()
     }

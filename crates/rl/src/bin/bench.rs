@@ -1,9 +1,11 @@
 //! Workspace benchmarks: `bench sim` times the physics alone (worlds of the Go2 under an
 //! open-loop gait); `bench env` times the whole decision process (physics, observations,
-//! rewards, resets) per terrain type.
+//! rewards, resets) per terrain type; `bench fidelity` sets physics-rate candidates against the
+//! reference settings (cost on the stairs and every fidelity measure).
 //!
 //!     cargo run --release --bin bench -- sim --worlds 256 --threads 2 --terrain stairs [--json]
 //!     cargo run --release --bin bench -- env --envs 256 --threads 2 [--terrain spiral] [--json]
+//!     cargo run --release --bin bench -- fidelity [--candidates 2,3,5,8,2:2] [--drop-colliders hip]
 
 use std::process::ExitCode;
 
@@ -11,6 +13,8 @@ use clap::{Parser, Subcommand};
 
 #[path = "bench/env.rs"]
 mod env;
+#[path = "bench/fidelity.rs"]
+mod fidelity;
 #[path = "bench/sim.rs"]
 mod sim;
 
@@ -30,12 +34,15 @@ enum Command {
     Sim(sim::SimArgs),
     /// The whole environment step (physics, observations, rewards, resets), per terrain type.
     Env(env::EnvArgs),
+    /// Physics-rate candidates against the reference (5 ms x 4): cost and fidelity measures.
+    Fidelity(fidelity::FidelityArgs),
 }
 
 fn main() -> ExitCode {
     let result = match Cli::parse().command {
         Command::Sim(args) => sim::run(&args),
         Command::Env(args) => env::run(&args),
+        Command::Fidelity(args) => fidelity::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

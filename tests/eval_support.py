@@ -79,7 +79,8 @@ def untrained_policy(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 
 def short_config(folder: Path, episode_s: float) -> Path:
-    """An env config like configs/eval.toml with `episode_s`-second episodes."""
+    """An env config like configs/eval.toml with `episode_s`-second episodes (pass `--episode-s 0`
+    with it, or the protocol's 20 s time-out overrides it)."""
     path = folder / f"eval_{episode_s:g}s.toml"
     path.write_text(f'base = {json.dumps(str(REPO / "configs" / "eval.toml"))}\n\n[task]\nepisode_length_s = {episode_s}\n')
     return path
@@ -104,7 +105,7 @@ def recorded_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
     exe, policy = eval_binary(tmp_path_factory), untrained_policy(tmp_path_factory)
     folder.mkdir(parents=True, exist_ok=True)
     cfg = short_config(folder, 2.0)
-    proc = run_eval(exe, "--policy", str(policy), "--config", str(cfg), "--out", str(out), *RECORDED_RUN_ARGS)
+    proc = run_eval(exe, "--policy", str(policy), "--config", str(cfg), "--episode-s", "0", "--out", str(out), *RECORDED_RUN_ARGS)
     assert proc.returncode == 0, proc.stderr
     (folder / "stdout.txt").write_text(proc.stdout)
     (folder / ".done").touch()

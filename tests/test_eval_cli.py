@@ -58,7 +58,7 @@ def test_results_files_and_table(tmp_path_factory):
 
 def test_results_do_not_depend_on_the_thread_count(exe, policy, tmp_path):
     cfg = short_config(tmp_path, 1.0)
-    common = ["--policy", str(policy), "--config", str(cfg), "--terrain", "lshaped", "--levels", "4", "--episodes", "4", "--envs", "2", "--record", "1"]
+    common = ["--policy", str(policy), "--config", str(cfg), "--episode-s", "0", "--terrain", "lshaped", "--levels", "4", "--episodes", "4", "--envs", "2", "--record", "1"]
     for t in ("1", "2"):
         proc = run_eval(exe, *common, "--threads", t, "--out", str(tmp_path / t))
         assert proc.returncode == 0, proc.stderr
@@ -75,13 +75,13 @@ def test_default_choice_falls_back_to_stage1_and_says_so(exe, policy, tmp_path):
         shutil.copy(policy, folder / f"{name}.onnx")
         shutil.copy(policy.with_suffix(".json"), folder / f"{name}.json")
     cfg = short_config(tmp_path, 0.5)
-    proc = run_eval(exe, "--policies", str(folder), "--config", str(cfg), "--terrain", "straight,spiral", "--levels", "2", "--episodes", "2", "--record", "0", "--out", str(tmp_path / "out"))
+    proc = run_eval(exe, "--policies", str(folder), "--config", str(cfg), "--episode-s", "0", "--terrain", "straight,spiral", "--levels", "2", "--episodes", "2", "--record", "0", "--out", str(tmp_path / "out"))
     assert proc.returncode == 0, proc.stderr
     assert "note: no" in proc.stdout and "stage2_spiral.onnx" in proc.stdout
     doc = json.loads((tmp_path / "out" / "metrics.json").read_text())
     assert [c["policy"] for c in doc["cells"]] == ["stage2_straight", "stage1_pyramid"]
 
-    proc = run_eval(exe, "--compare-stages", "--policies", str(folder), "--config", str(cfg), "--terrain", "straight,spiral", "--episodes", "2", "--record", "0", "--out", str(tmp_path / "stages"))
+    proc = run_eval(exe, "--compare-stages", "--policies", str(folder), "--config", str(cfg), "--episode-s", "0", "--terrain", "straight,spiral", "--episodes", "2", "--record", "0", "--out", str(tmp_path / "stages"))
     assert proc.returncode == 0, proc.stderr
     header, rows = read_csv(tmp_path / "stages" / "stages.csv")
     assert header[:2] == ["policy", "stage"] and header[2:] == COLUMNS

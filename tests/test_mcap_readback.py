@@ -91,7 +91,7 @@ def test_an_interrupted_eval_leaves_readable_files(tmp_path, tmp_path_factory):
     cfg = short_config(tmp_path, 20.0)
     out = tmp_path / "out"
     proc = subprocess.Popen(
-        [str(exe), "--quiet", "--policy", str(policy), "--config", str(cfg), "--terrain", "straight,spiral",
+        [str(exe), "--quiet", "--policy", str(policy), "--config", str(cfg), "--episode-s", "0", "--terrain", "straight,spiral",
          "--episodes", "4", "--record", "2", "--out", str(out)],
         cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )

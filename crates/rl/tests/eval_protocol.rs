@@ -65,6 +65,7 @@ fn small_eval(threads: usize) -> EvalCfg {
         max_envs: 3,
         variants: 2,
         record: 2,
+        episode_length_s: None, // the policies' short test configs decide
     }
 }
 
@@ -140,6 +141,24 @@ fn standing_still_times_out_every_episode_and_counts_them() {
     // 0.6 s at 20 ms per step, every episode to the time-out
     assert_eq!(r.env_steps, 4 * 30);
     assert!(r.episodes.iter().all(|e| (e.duration_s - 0.6).abs() < 1e-4));
+}
+
+#[test]
+fn the_protocol_time_out_overrides_the_policy_config() {
+    // The policy's env config says 0.6 s; the evaluation's time-out (the same for every policy)
+    // wins.
+    let dir = tmpdir("eval-timeout");
+    let p = policy(&dir, 0.0);
+    let eval = EvalCfg {
+        episodes: 2,
+        max_envs: 2,
+        record: 0,
+        episode_length_s: Some(0.3),
+        ..small_eval(1)
+    };
+    let r = done(run_cell(&p, &eval, 0.6, None, false));
+    assert_eq!(r.env_steps, 2 * 15);
+    assert!(r.episodes.iter().all(|e| (e.duration_s - 0.3).abs() < 1e-4));
 }
 
 #[test]

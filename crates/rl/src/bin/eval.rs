@@ -55,6 +55,10 @@ struct Cli {
     /// Evaluate the stage-1 policy and each stage-2 policy at level 3 (the paper's Fig. 9).
     #[arg(long)]
     compare_stages: bool,
+    /// Time-out of every episode, s, the same for every policy (the protocol's 20 s; a stage-1
+    /// policy trains on shorter episodes). 0: each policy's env config decides.
+    #[arg(long, default_value_t = 20.0)]
+    episode_s: f32,
     /// Env config for every policy, instead of the config each was trained with.
     #[arg(long)]
     config: Option<PathBuf>,
@@ -145,6 +149,7 @@ fn run(cli: &Cli) -> Result<bool, Failure> {
         max_envs: cli.envs,
         variants: cli.variants,
         record: cli.record,
+        episode_length_s: (cli.episode_s != 0.0).then_some(cli.episode_s),
     };
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();

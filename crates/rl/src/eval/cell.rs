@@ -100,9 +100,13 @@ impl CellCtx<'_> {
         let (eval, pool) = (self.eval, self.pool);
         let seed = cell_seed(eval.seed, kind, level);
         let spec = LevelSpec::Test { level: level - 1 };
-        let bank = TerrainBank::single(self.env_cfg, kind, spec, eval.variants, seed)?;
+        let mut env_cfg = self.env_cfg.clone();
+        if let Some(s) = eval.episode_length_s {
+            env_cfg.task.episode_length_s = s;
+        }
+        let bank = TerrainBank::single(&env_cfg, kind, spec, eval.variants, seed)?;
         let riser_m = bank.get(0, 0, 0).terrain.params.riser_m;
-        let sh = Shared::new(self.env_cfg.clone(), self.model.clone(), bank, Mode::Eval)?;
+        let sh = Shared::new(env_cfg, self.model.clone(), bank, Mode::Eval)?;
         let n = eval.num_envs();
         let share = shares(eval.episodes, n);
         let offset: Vec<usize> = share

@@ -35,6 +35,9 @@ pub struct EvalCfg {
     /// Episodes recorded to MCAP per (type, level): the first `record` in episode order.
     /// Default 0 (the command line's default is 1).
     pub record: usize,
+    /// Time-out of every episode, s, the same for every policy whatever its training episodes
+    /// were (the protocol's 20 s); `None`: each policy's env config decides. Default Some(20.0).
+    pub episode_length_s: Option<f32>,
 }
 
 impl Default for EvalCfg {
@@ -48,6 +51,7 @@ impl Default for EvalCfg {
             max_envs: 300,
             variants: 4,
             record: 0,
+            episode_length_s: Some(20.0),
         }
     }
 }
@@ -78,6 +82,11 @@ impl EvalCfg {
         }
         if self.variants == 0 {
             return Err("variants must be >= 1".into());
+        }
+        if let Some(s) = self.episode_length_s
+            && (s.is_nan() || s <= 0.0 || s.is_infinite())
+        {
+            return Err(format!("episode length {s} s must be a positive number"));
         }
         Ok(())
     }
@@ -144,6 +153,11 @@ mod tests {
             ..EvalCfg::default()
         };
         assert!(c.validate().unwrap_err().contains("level 0"));
+        let c = EvalCfg {
+            episode_length_s: Some(f32::NAN),
+            ..EvalCfg::default()
+        };
+        assert!(c.validate().unwrap_err().contains("episode length"));
         assert!(EvalCfg::default().validate().is_ok());
     }
 }

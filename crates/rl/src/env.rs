@@ -150,6 +150,8 @@ pub struct Env {
     goal_s: f32,
     last_action: [f32; 12],
     acc: EpisodeAccum,
+    /// Time-out of the current episode, control steps (random for a training env's first).
+    time_limit_steps: u32,
     per_term: Vec<f32>,
     /// The episode that ended in the last step, if any.
     pub finished: Option<EpisodeStats>,
@@ -171,6 +173,13 @@ impl Env {
                 .min(sh.bank.num_levels() - 1),
             Mode::Eval => 0,
         };
+        let max_steps = sh.cfg.max_episode_steps();
+        let time_limit_steps = if sh.mode == Mode::Train && sh.cfg.task.random_first_episode_length
+        {
+            rng.random_range(1..=max_steps.max(1))
+        } else {
+            max_steps
+        };
         let slot = sh.bank.get(kind_index, level, 0).clone();
         let mut world = World::new(sh.model.clone(), &sh.cfg.sim);
         world.set_terrain(&slot.shapes);
@@ -188,6 +197,7 @@ impl Env {
             goal_s: 0.0,
             last_action: [0.0; 12],
             acc: EpisodeAccum::default(),
+            time_limit_steps,
             per_term: vec![0.0; sh.rewards.len()],
             finished: None,
             non_finite_resets: 0,
@@ -350,7 +360,7 @@ impl Env {
             &self.per_term,
         );
         self.last_action = a;
-        let timeout = self.acc.steps >= cfg.max_episode_steps();
+        let timeout = self.acc.steps >= self.time_limit_steps;
         let stop_success = sh.mode == Mode::Eval && in_goal;
         let out = StepOut {
             reward,
@@ -385,7 +395,13 @@ impl Env {
             heading_error_rad,
         };
         let stats = self.acc.finish(end, sh.cfg.step_dt_s());
-        if sh.mode == Mode::Train && reason != EndReason::NonFinite {
+        let max_steps = sh.cfg.max_episode_steps();
+        let cut_short = self.time_limit_steps < max_steps && reason == EndReason::TimeOut;
+        self.time_limit_steps = max_steps;
+        if sh.mode == Mode::Train
+            && reason != EndReason::NonFinite
+            && !(cut_short && !stats.success)
+        {
             let outcome = Outcome {
                 success: stats.success,
                 fell: reason == EndReason::Fall,

@@ -122,6 +122,7 @@ fn a_fall_terminates_and_the_episode_limit_times_out() {
     // Time-out: 10 control steps.
     let mut cfg = cfg_for(TerrainKind::Pyramid);
     cfg.task.episode_length_s = 0.2;
+    cfg.task.random_first_episode_length = false;
     let mut v = VecEnv::new(cfg, 3, 1, 1).unwrap();
     let mut b = bufs(&v);
     v.reset(&mut b.obs).unwrap();
@@ -160,6 +161,64 @@ fn a_fall_terminates_and_the_episode_limit_times_out() {
         }
     }
     assert!(fell, "a tilt limit of 1e-6 rad must terminate");
+}
+
+#[test]
+fn first_episodes_end_at_random_steps_then_every_episode_has_the_full_length() {
+    // 10-step episodes; standing still reaches no goal and does not fall.
+    let mut cfg = cfg_for(TerrainKind::Pyramid);
+    cfg.task.episode_length_s = 0.2;
+    let n = 32;
+    let mut v = VecEnv::new(cfg, n, 5, 1).unwrap();
+    let mut b = bufs(&v);
+    v.reset(&mut b.obs).unwrap();
+    let levels_of = |v: &VecEnv| v.envs().iter().map(|e| e.level()).collect::<Vec<_>>();
+    let start_levels = levels_of(&v);
+    let a = vec![0.0f32; 12 * n];
+    let mut first_end = vec![0usize; n];
+    let mut levels_after_first = start_levels.clone();
+    let mut second_end = vec![0usize; n];
+    for step in 1..=20 {
+        v.step(&a, &mut b.obs, &mut b.rew, &mut b.term, &mut b.trunc)
+            .unwrap();
+        let levels = levels_of(&v);
+        for i in 0..n {
+            if b.trunc[i] || b.term[i] {
+                assert!(b.trunc[i], "env {i} fell standing still");
+                if first_end[i] == 0 {
+                    first_end[i] = step;
+                    levels_after_first[i] = levels[i];
+                } else if second_end[i] == 0 {
+                    second_end[i] = step;
+                }
+            }
+        }
+    }
+    assert!(
+        first_end.iter().all(|&s| (1..=10).contains(&s)),
+        "{first_end:?}"
+    );
+    let distinct: std::collections::BTreeSet<_> = first_end.iter().collect();
+    assert!(
+        distinct.len() >= 5,
+        "first episodes should end at spread steps: {first_end:?}"
+    );
+    for i in 0..n {
+        if first_end[i] + 10 <= 20 {
+            assert_eq!(
+                second_end[i],
+                first_end[i] + 10,
+                "env {i}: second episode is full length"
+            );
+        }
+        if first_end[i] < 10 {
+            // A cut first episode without success leaves the curriculum alone ...
+            assert_eq!(levels_after_first[i], start_levels[i], "env {i}");
+        } else if start_levels[i] > 0 {
+            // ... a full-length failure demotes.
+            assert_eq!(levels_after_first[i], start_levels[i] - 1, "env {i}");
+        }
+    }
 }
 
 #[test]

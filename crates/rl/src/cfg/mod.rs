@@ -108,6 +108,11 @@ pub struct TaskCfg {
     pub variants_per_level: usize,
     /// Clearance of the lowest foot above the terrain at reset, m. Default 0.02.
     pub spawn_clearance_m: f32,
+    /// Training only: each env's first episode times out after a random number of steps
+    /// (uniform in 1..=the episode length), so that the envs' episodes do not all end on the
+    /// same step (rsl_rl's `init_at_random_ep_len`). A first episode cut short this way moves
+    /// the curriculum only if it reached its goal. Default true.
+    pub random_first_episode_length: bool,
 }
 
 impl Default for TaskCfg {
@@ -121,6 +126,7 @@ impl Default for TaskCfg {
             terminate_on_base_contact: true,
             variants_per_level: 4,
             spawn_clearance_m: 0.02,
+            random_first_episode_length: true,
         }
     }
 }

@@ -398,9 +398,7 @@ impl Env {
         let max_steps = sh.cfg.max_episode_steps();
         let cut_short = self.time_limit_steps < max_steps && reason == EndReason::TimeOut;
         self.time_limit_steps = max_steps;
-        if sh.mode == Mode::Train
-            && reason != EndReason::NonFinite
-            && !(cut_short && !stats.success)
+        if sh.mode == Mode::Train && reason != EndReason::NonFinite && (stats.success || !cut_short)
         {
             let outcome = Outcome {
                 success: stats.success,

@@ -18,6 +18,15 @@ fn to_py(e: EnvError) -> PyErr {
     }
 }
 
+/// Length of the first axis of `obj` if it is a float32 array, else 0 (so that [`typed`] then
+/// reports the real problem: the dtype, or the shape it expected).
+fn leading_dim(obj: &Bound<'_, PyAny>) -> usize {
+    obj.cast::<PyArrayDyn<f32>>()
+        .ok()
+        .and_then(|a| a.shape().first().copied())
+        .unwrap_or(0)
+}
+
 /// Check that `obj` is a C-contiguous numpy array of `T` with `shape`; a ValueError names what
 /// was expected otherwise.
 fn typed<'py, T: numpy::Element>(
@@ -318,11 +327,7 @@ impl OnnxPolicy {
         py: Python<'py>,
         obs: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let n = obs
-            .cast::<PyArrayDyn<f32>>()
-            .ok()
-            .and_then(|a| a.shape().first().copied())
-            .unwrap_or(0);
+        let n = leading_dim(obs);
         let o = typed::<f32>(obs, "obs", "float32", &[n, self.inner.obs_dim()])?;
         let out = PyArray2::<f32>::zeros(py, [n, self.inner.action_dim()], false);
         {

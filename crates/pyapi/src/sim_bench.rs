@@ -2,13 +2,13 @@
 //! for timing it against other engines from Python. Converts arrays and errors only; the
 //! scenario (starts, staircase, gait, fall test) is `stairdog_sim::fixtures::BenchScenario`.
 
-use numpy::{PyArray1, PyArray2, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use stairdog_sim::fixtures::{BenchScenario, BenchTerrain, Gait};
 use stairdog_sim::{NUM_JOINTS, RobotModel, SimCfg, StepStatus, WorldBatch};
 
-use crate::typed;
+use crate::{leading_dim, typed};
 
 /// N Go2 worlds of the physics benchmark, stepped in parallel in Rust with the default
 /// `SimCfg` (the training settings). They start as `bench sim` starts them, at rest.
@@ -18,25 +18,6 @@ pub(crate) struct SimBatch {
     scenario: BenchScenario,
     model: std::sync::Arc<RobotModel>,
     cfg: SimCfg,
-}
-
-fn parse_gait(name: &str) -> PyResult<Gait> {
-    match name {
-        "stand" => Ok(Gait::Stand),
-        "trot" => Ok(Gait::Trot),
-        "march" => Ok(Gait::March),
-        _ => Err(PyValueError::new_err(format!(
-            "unknown gait {name:?} (expected \"stand\", \"trot\" or \"march\")"
-        ))),
-    }
-}
-
-fn gait_name(g: Gait) -> &'static str {
-    match g {
-        Gait::Stand => "stand",
-        Gait::Trot => "trot",
-        Gait::March => "march",
-    }
 }
 
 /// A `[n, cols]` float32 array from `rows` of `cols` values.
@@ -69,7 +50,7 @@ impl SimBatch {
         let terrain: BenchTerrain = terrain.parse().map_err(PyValueError::new_err)?;
         let mut scenario = BenchScenario::new(terrain);
         if let Some(g) = gait {
-            scenario.gait = parse_gait(g)?;
+            scenario.gait = g.parse::<Gait>().map_err(PyValueError::new_err)?;
         }
         let model = RobotModel::go2().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         let cfg = SimCfg::default();
@@ -103,7 +84,7 @@ impl SimBatch {
     }
     #[getter]
     fn gait(&self) -> &'static str {
-        gait_name(self.scenario.gait)
+        self.scenario.gait.name()
     }
     /// Physics time step, s.
     #[getter]
@@ -224,12 +205,7 @@ impl SimBatch {
         py: Python<'py>,
         base_pos: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<bool>>> {
-        let n = base_pos
-            .cast::<PyArrayDyn<f32>>()
-            .ok()
-            .and_then(|a| a.shape().first().copied())
-            .unwrap_or(0);
-        let p = typed::<f32>(base_pos, "base_pos", "float32", &[n, 3])?;
+        let p = typed::<f32>(base_pos, "base_pos", "float32", &[leading_dim(base_pos), 3])?;
         let ro = p.readonly();
         let down: Vec<bool> = ro
             .as_slice()?

@@ -106,6 +106,15 @@ pub enum Gait {
 }
 
 impl Gait {
+    /// `"stand"`, `"trot"` or `"march"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Gait::Stand => "stand",
+            Gait::Trot => "trot",
+            Gait::March => "march",
+        }
+    }
+
     /// Joint targets at time `t_s`.
     pub fn targets(self, model: &RobotModel, t_s: f32) -> [f32; NUM_JOINTS] {
         let mut q = model.default_pose();
@@ -183,16 +192,46 @@ impl std::str::FromStr for BenchTerrain {
     }
 }
 
+impl std::str::FromStr for Gait {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        [Gait::Stand, Gait::Trot, Gait::March]
+            .into_iter()
+            .find(|g| g.name() == s)
+            .ok_or_else(|| format!("unknown gait `{s}` (expected `stand`, `trot` or `march`)"))
+    }
+}
+
+/// Trunk pitch of a robot standing on the default [`TestStairs`], rad: they rise 1 in 3
+/// (0.10 / 0.30), about 0.32 rad, nose up (a negative rotation about y).
+pub const STAIRS_PITCH_RAD: f32 = -0.32;
+
+/// A start at `base_pos` on the default [`TestStairs`]: trunk pitched with them
+/// ([`STAIRS_PITCH_RAD`]) and the thighs turned back by as much, so the legs stay upright.
+pub fn pitched_for_stairs(model: &RobotModel, base_pos: [f32; 3]) -> ResetState {
+    let pitch = STAIRS_PITCH_RAD;
+    let mut q = model.default_pose();
+    for leg in 0..4 {
+        q[3 * leg + 1] -= pitch;
+    }
+    ResetState {
+        base_quat: [0.0, (pitch / 2.0).sin(), 0.0, (pitch / 2.0).cos()],
+        q,
+        ..ResetState::standing(model, base_pos)
+    }
+}
+
 /// Seconds between the gait phases of consecutive worlds, so that contacts come and go at
 /// different times in different worlds.
 const PHASE_STEP_S: f32 = 0.037;
 
-/// Clearance of the lowest foot above the terrain at the start, metres.
-const START_CLEARANCE_M: f32 = 0.005;
+/// Clearance of the lowest foot above the terrain at the start of a benchmark or fidelity run,
+/// metres.
+pub const START_CLEARANCE_M: f32 = 0.005;
 
-/// A base origin lower than this above the terrain under it counts as fallen, metres (the
-/// Go2 stands at about 0.3 m).
-const FALLEN_HEIGHT_M: f32 = 0.15;
+/// A base origin lower than this above the terrain counts as fallen, metres (the Go2 stands at
+/// about 0.3 m, marches at about 0.22 m).
+pub const FALLEN_HEIGHT_M: f32 = 0.15;
 
 /// The physics benchmark: many Go2 worlds on flat ground or on the test staircase, each under
 /// an open-loop gait on its own phase. `bench sim` times it with Rapier; `python -m
@@ -258,18 +297,8 @@ impl BenchScenario {
         match self.terrain {
             BenchTerrain::Flat => ResetState::standing(model, [1.5 * (i / 9) as f32, 3.0 * y, 0.5]),
             BenchTerrain::Stairs => {
-                // The stairs rise 1 in 3 (0.10 / 0.30): about 0.32 rad.
-                let pitch: f32 = -0.32;
-                let mut q = model.default_pose();
-                for leg in 0..4 {
-                    q[3 * leg + 1] -= pitch;
-                }
-                let x = 0.95 + 0.3 * (i % 7) as f32;
-                ResetState {
-                    base_quat: [0.0, (pitch / 2.0).sin(), 0.0, (pitch / 2.0).cos()],
-                    q,
-                    ..ResetState::standing(model, [x, y, 0.5 + 0.1 * (i % 7) as f32])
-                }
+                let pair = (i % 7) as f32;
+                pitched_for_stairs(model, [0.95 + 0.3 * pair, y, 0.5 + 0.1 * pair])
             }
         }
     }
@@ -341,6 +370,15 @@ mod tests {
         }
         let err = "ramp".parse::<BenchTerrain>().unwrap_err();
         assert!(err.contains("ramp") && err.contains("stairs"), "{err}");
+    }
+
+    #[test]
+    fn gait_names_round_trip_and_unknown_names_fail() {
+        for g in [Gait::Stand, Gait::Trot, Gait::March] {
+            assert_eq!(g.name().parse::<Gait>(), Ok(g));
+        }
+        let err = "gallop".parse::<Gait>().unwrap_err();
+        assert!(err.contains("gallop") && err.contains("march"), "{err}");
     }
 
     #[test]

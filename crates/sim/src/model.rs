@@ -260,11 +260,39 @@ impl RobotModel {
     pub fn total_mass_kg(&self) -> f64 {
         self.links.iter().map(|l| l.mass_kg).sum()
     }
+
+    /// The model without the collision shapes of `groups` (the feet always keep theirs), for
+    /// measuring what colliders cost. Masses and inertias stay the URDF's; [`Self::urdf_text`]
+    /// still returns the whole text.
+    pub fn without_colliders(&self, groups: &[LinkGroup]) -> RobotModel {
+        let mut m = self.clone();
+        for link in &mut m.links {
+            link.shapes
+                .retain(|s| s.group == LinkGroup::Foot || !groups.contains(&s.group));
+        }
+        m
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn dropping_collider_groups_keeps_feet_and_mass() {
+        let full = RobotModel::go2().unwrap();
+        let m = full.without_colliders(&[LinkGroup::Hip, LinkGroup::Calf, LinkGroup::Foot]);
+        let groups: Vec<LinkGroup> = m
+            .links()
+            .iter()
+            .flat_map(|l| &l.shapes)
+            .map(|s| s.group)
+            .collect();
+        assert!(!groups.contains(&LinkGroup::Hip) && !groups.contains(&LinkGroup::Calf));
+        assert_eq!(groups.iter().filter(|g| **g == LinkGroup::Foot).count(), 4);
+        assert!(groups.contains(&LinkGroup::Thigh) && groups.contains(&LinkGroup::Base));
+        assert_eq!(m.total_mass_kg(), full.total_mass_kg());
+    }
 
     #[test]
     fn default_pose_matches_isaac_lab() {

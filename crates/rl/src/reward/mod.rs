@@ -105,14 +105,13 @@ impl RewardTable {
         for (i, (f, w)) in self.fns.iter().zip(self.weights.iter()).enumerate() {
             let r = w * f(ctx, &self.cfg) * dt_s;
             per_term[i] = r;
-            if Some(i) != self.termination {
-                total += r;
-            }
+            total += r;
         }
-        if self.cfg.clip_negative_total {
-            total = f32::max(total, 0.0);
+        if !self.cfg.clip_negative_total {
+            return total;
         }
-        total + self.termination.map_or(0.0, |i| per_term[i])
+        let fall = self.termination.map_or(0.0, |i| per_term[i]);
+        f32::max(total - fall, 0.0) + fall
     }
 }
 

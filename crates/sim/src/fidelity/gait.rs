@@ -7,7 +7,9 @@ use super::{CONTROL_DT_S, foot_penetration_m, mean_std, yaw_of};
 use crate::batch::WorldBatch;
 use crate::cfg::SimCfg;
 use crate::error::SimError;
-use crate::fixtures::{self, Gait, TestStairs};
+use crate::fixtures::{
+    self, BenchScenario, BenchTerrain, FALLEN_HEIGHT_M, Gait, START_CLEARANCE_M,
+};
 use crate::model::{LinkGroup, NUM_JOINTS, RobotModel};
 use crate::state::{ResetState, RobotState, StepStatus};
 use crate::terrain_shapes::TerrainShapes;
@@ -20,11 +22,6 @@ const GAIT_S: f32 = 4.0;
 /// Rates are measured from this time on, seconds (the landing and the first strides are left
 /// out: they depend on the start more than on the physics).
 const SETTLE_S: f32 = 0.5;
-/// Clearance of the lowest foot at the start, metres.
-const START_CLEARANCE_M: f32 = 0.005;
-/// A base origin lower than this above the terrain under the feet counts as fallen, metres
-/// (the Go2 stands at about 0.3 m, marches at about 0.22 m).
-const FALLEN_HEIGHT_M: f32 = 0.15;
 
 /// Which gait on which terrain.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -103,12 +100,18 @@ pub struct GaitRun {
 }
 
 impl GaitScenario {
+    /// The benchmark scenario this runs: its terrain, and its gait (trot on flat ground, march
+    /// on the stairs).
+    fn bench(self) -> BenchScenario {
+        BenchScenario::new(match self {
+            GaitScenario::TrotFlat => BenchTerrain::Flat,
+            GaitScenario::MarchStairs => BenchTerrain::Stairs,
+        })
+    }
+
     /// The open-loop gait.
     pub fn gait(self) -> Gait {
-        match self {
-            GaitScenario::TrotFlat => Gait::Trot,
-            GaitScenario::MarchStairs => Gait::March,
-        }
+        self.bench().gait
     }
 
     fn period_s(self) -> f32 {
@@ -120,37 +123,22 @@ impl GaitScenario {
 
     /// Terrain surface height at `(x, y)`, metres.
     pub fn height_at(self, x: f32, y: f32) -> f32 {
-        match self {
-            GaitScenario::TrotFlat => 0.0,
-            GaitScenario::MarchStairs => TestStairs::default().height_at(x, y),
-        }
+        self.bench().height_at(x, y)
     }
 
     /// The terrain's shapes.
     pub fn terrain(self) -> Result<Arc<TerrainShapes>, SimError> {
-        match self {
-            GaitScenario::TrotFlat => TerrainShapes::new(&fixtures::flat_ground()),
-            GaitScenario::MarchStairs => TerrainShapes::new(&TestStairs::default().pieces()),
-        }
+        self.bench().terrain_shapes()
     }
 
-    /// World `i`'s start before its feet are put down.
+    /// World `i`'s start before its feet are put down (all on the stairs' centre line, unlike
+    /// the benchmark's, which also spread across the width).
     fn start(self, model: &RobotModel, i: usize) -> ResetState {
         match self {
             GaitScenario::TrotFlat => ResetState::standing(model, [0.0, 0.0, 0.4]),
             GaitScenario::MarchStairs => {
-                // The stairs rise 1 in 3 (0.10 / 0.30): about 0.32 rad.
-                let pitch: f32 = -0.32;
-                let mut q = model.default_pose();
-                for leg in 0..4 {
-                    q[3 * leg + 1] -= pitch;
-                }
                 let pair = (i % 7) as f32;
-                ResetState {
-                    base_quat: [0.0, (pitch / 2.0).sin(), 0.0, (pitch / 2.0).cos()],
-                    q,
-                    ..ResetState::standing(model, [0.95 + 0.3 * pair, 0.0, 0.5 + 0.1 * pair])
-                }
+                fixtures::pitched_for_stairs(model, [0.95 + 0.3 * pair, 0.0, 0.5 + 0.1 * pair])
             }
         }
     }

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use super::{CONTROL_DT_S, foot_penetration_m};
 use crate::cfg::SimCfg;
 use crate::error::SimError;
-use crate::fixtures::{self, TestStairs};
+use crate::fixtures::{self, BenchScenario, BenchTerrain, START_CLEARANCE_M};
 use crate::model::{LinkGroup, RobotModel};
 use crate::state::{ResetState, StepStatus};
 use crate::terrain_shapes::TerrainShapes;
@@ -16,8 +16,6 @@ use crate::world::World;
 const STAND_S: f32 = 2.0;
 /// The measured tail of it, seconds: the soft (kp 25) stance has stopped bouncing by then.
 const MEASURED_S: f32 = 1.0;
-/// Clearance of the lowest foot at the start, metres.
-const START_CLEARANCE_M: f32 = 0.005;
 
 /// Where the robot stands.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -48,45 +46,28 @@ pub struct Stance {
 }
 
 impl StanceScenario {
-    /// The scenario's terrain surface height at `(x, y)`, metres.
-    fn height_at(self, x: f32, y: f32) -> f32 {
-        match self {
-            StanceScenario::Flat => 0.0,
-            StanceScenario::Stairs => TestStairs::default().height_at(x, y),
-        }
-    }
-
-    fn terrain(self) -> Result<Arc<TerrainShapes>, SimError> {
-        match self {
-            StanceScenario::Flat => TerrainShapes::new(&fixtures::flat_ground()),
-            StanceScenario::Stairs => TerrainShapes::new(&TestStairs::default().pieces()),
-        }
+    /// The benchmark scenario's terrain (flat ground or the default test stairs).
+    fn bench(self) -> BenchScenario {
+        BenchScenario::new(match self {
+            StanceScenario::Flat => BenchTerrain::Flat,
+            StanceScenario::Stairs => BenchTerrain::Stairs,
+        })
     }
 
     fn start(self, model: &RobotModel) -> ResetState {
         match self {
             StanceScenario::Flat => ResetState::standing(model, [0.0, 0.0, 0.4]),
-            StanceScenario::Stairs => {
-                let pitch: f32 = -0.32;
-                let mut q = model.default_pose();
-                for leg in 0..4 {
-                    q[3 * leg + 1] -= pitch;
-                }
-                ResetState {
-                    base_quat: [0.0, (pitch / 2.0).sin(), 0.0, (pitch / 2.0).cos()],
-                    q,
-                    ..ResetState::standing(model, [0.95, 0.0, 0.5])
-                }
-            }
+            StanceScenario::Stairs => fixtures::pitched_for_stairs(model, [0.95, 0.0, 0.5]),
         }
     }
 
     /// Stands the robot for 2 s under `cfg` (whose control step must be 20 ms).
     pub fn run(self, model: &Arc<RobotModel>, cfg: &SimCfg) -> Result<Stance, SimError> {
-        let terrain = self.terrain()?;
+        let bench = self.bench();
+        let terrain: Arc<TerrainShapes> = bench.terrain_shapes()?;
         let mut w = World::new(model.clone(), cfg);
         w.set_terrain(&terrain);
-        let height = |x: f32, y: f32| self.height_at(x, y);
+        let height = |x: f32, y: f32| bench.height_at(x, y);
         let start = fixtures::place_feet(&mut w, self.start(model), height, START_CLEARANCE_M);
         w.reset(&start);
 

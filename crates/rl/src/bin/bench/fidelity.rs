@@ -8,7 +8,7 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use stairdog_sim::fidelity::{self, Check, Fidelity, GaitScenario, Limit, Tolerances};
-use stairdog_sim::{NUM_JOINTS, RobotModel, SimCfg, WorldBatch};
+use stairdog_sim::{LinkGroup, NUM_JOINTS, RobotModel, SimCfg, WorldBatch};
 
 #[derive(Args)]
 pub struct FidelityArgs {
@@ -46,13 +46,13 @@ enum Part {
 }
 
 impl Part {
-    /// Whether URDF link `link` belongs to this part.
-    fn owns(self, link: &str) -> bool {
+    /// The contact group whose colliders this part names.
+    fn group(self) -> LinkGroup {
         match self {
-            Part::Head => link.starts_with("Head_"),
-            Part::Hip => link.ends_with("_hip"),
-            Part::Thigh => link.ends_with("_thigh"),
-            Part::Calf => link.ends_with("_calf") || link.contains("_calflower"),
+            Part::Head => LinkGroup::Head,
+            Part::Hip => LinkGroup::Hip,
+            Part::Thigh => LinkGroup::Thigh,
+            Part::Calf => LinkGroup::Calf,
         }
     }
 }
@@ -82,8 +82,8 @@ pub fn run(args: &FidelityArgs) -> Result<(), Box<dyn Error>> {
     let model = if drop.is_empty() {
         full.clone()
     } else {
-        let urdf = without_colliders(full.urdf_text(), |link| drop.iter().any(|p| p.owns(link)));
-        Arc::new(RobotModel::from_urdf_str(&urdf)?)
+        let groups: Vec<LinkGroup> = drop.iter().map(|p| p.group()).collect();
+        Arc::new(full.without_colliders(&groups))
     };
     let mut all = vec![reference];
     for spec in args.candidates.iter().filter(|s| !s.trim().is_empty()) {
@@ -296,32 +296,4 @@ fn thread_cpu_s() -> f64 {
         .ok()
         .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
         .map_or(f64::NAN, |ns| ns * 1e-9)
-}
-
-/// `urdf` without the `<collision>` elements of the links `drop` picks.
-fn without_colliders(urdf: &str, drop: impl Fn(&str) -> bool) -> String {
-    let mut out = String::with_capacity(urdf.len());
-    let mut link = "";
-    let mut rest = urdf;
-    while let Some(i) = rest.find('<') {
-        out.push_str(&rest[..i]);
-        rest = &rest[i..];
-        if let Some(name) = rest
-            .strip_prefix("<link name=\"")
-            .and_then(|r| r.split('"').next())
-        {
-            link = name;
-        }
-        if rest.starts_with("<collision>") && drop(link) {
-            let end = rest
-                .find("</collision>")
-                .expect("a URDF collision element is closed");
-            rest = &rest[end + "</collision>".len()..];
-            continue;
-        }
-        out.push('<');
-        rest = &rest[1..];
-    }
-    out.push_str(rest);
-    out
 }

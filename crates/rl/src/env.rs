@@ -148,6 +148,10 @@ pub struct Env {
     level: usize,
     goal: Pose2,
     goal_s: f32,
+    /// Horizontal distance to the goal after the last step (or at the reset), m.
+    prev_d_goal: f32,
+    /// Along-centerline distance to the goal after the last step (or at the reset), m.
+    prev_d_path: f32,
     last_action: [f32; 12],
     acc: EpisodeAccum,
     /// Time-out of the current episode, control steps (random for a training env's first).
@@ -195,6 +199,8 @@ impl Env {
                 yaw: 0.0,
             },
             goal_s: 0.0,
+            prev_d_goal: 0.0,
+            prev_d_path: 0.0,
             last_action: [0.0; 12],
             acc: EpisodeAccum::default(),
             time_limit_steps,
@@ -283,6 +289,10 @@ impl Env {
             .fold(f32::INFINITY, f32::min);
         rs.base_pos[2] += sh.cfg.task.spawn_clearance_m - gap;
         self.world.reset(&rs);
+        // The approach terms difference these distances: start from the spawn actually used.
+        let [bx, by, _] = rs.base_pos;
+        self.prev_d_goal = (self.goal.x - bx).hypot(self.goal.y - by);
+        self.prev_d_path = (self.goal_s - t.centerline().project(bx, by).s).abs();
         self.last_action = [0.0; 12];
         self.acc.reset(sh.rewards.len(), rs.base_pos[2]);
     }
@@ -321,6 +331,8 @@ impl Env {
         let d_goal = (self.goal.x - bx).hypot(self.goal.y - by);
         let yaw_err = wrap_angle(self.goal.yaw - yaw);
         let proj = t.centerline().project(bx, by);
+        let d_path = (self.goal_s - proj.s).abs();
+        let dt = cfg.step_dt_s();
         let in_goal = d_goal < cfg.task.goal_pos_tolerance_m
             && yaw_err.abs() < cfg.task.goal_yaw_tolerance_rad;
         let c = &s.contact;
@@ -334,7 +346,9 @@ impl Env {
             d_goal_m: d_goal,
             yaw_error_rad: yaw_err,
             d_center_m: proj.distance,
-            d_path_m: (self.goal_s - proj.s).abs(),
+            d_path_m: d_path,
+            goal_approach_mps: (self.prev_d_goal - d_goal) / dt,
+            path_approach_mps: (self.prev_d_path - d_path) / dt,
             in_goal_region: in_goal,
             action: a,
             last_action: self.last_action,
@@ -350,9 +364,9 @@ impl Env {
             calf_contacts: c.calves.iter().filter(|&&x| x).count() as u32,
             terminated: fell,
         };
-        let reward = sh
-            .rewards
-            .compute(&ctx, cfg.step_dt_s(), &mut self.per_term);
+        self.prev_d_goal = d_goal;
+        self.prev_d_path = d_path;
+        let reward = sh.rewards.compute(&ctx, dt, &mut self.per_term);
         self.acc.push(
             s.lin_vel_w[0].hypot(s.lin_vel_w[1]),
             s.abs_power_w,

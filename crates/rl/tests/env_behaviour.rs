@@ -1,7 +1,8 @@
 //! Pins the environment's contract: every terrain type resets and steps with finite values of
 //! the declared shapes; the observation's height samples are the terrain's exact heights; a fall
 //! is a termination and the episode limit a time-out; bad actions are refused with an error that
-//! names them; results do not depend on the thread count.
+//! names them; results do not depend on the thread count; the goal-approach reward telescopes
+//! to the distance covered.
 
 use stairdog_rl::geom::yaw_of;
 use stairdog_rl::obs::layout::GRID_SIDE;
@@ -218,6 +219,56 @@ fn first_episodes_end_at_random_steps_then_every_episode_has_the_full_length() {
             // ... a full-length failure demotes.
             assert_eq!(levels_after_first[i], start_levels[i] - 1, "env {i}");
         }
+    }
+}
+
+#[test]
+fn goal_approach_reward_telescopes_to_the_distance_covered() {
+    // Only the approach term, unclipped total, no early time-out: the step rewards are
+    // (d_prev - d) / dt * dt, so their sum over N steps is d_goal at reset - d_goal after N.
+    let mut cfg = cfg_for(TerrainKind::Pyramid);
+    cfg.task.random_first_episode_length = false;
+    cfg.reward.clip_negative_total = false;
+    cfg.reward.weights.clear();
+    cfg.reward
+        .weights
+        .insert("goal_approach_velocity".into(), 1.0);
+    let dt = cfg.step_dt_s();
+    let n = 4;
+    let mut v = VecEnv::new(cfg, n, 13, 1).unwrap();
+    assert_eq!(v.shared().rewards.names(), &["goal_approach_velocity"]);
+    let mut b = bufs(&v);
+    v.reset(&mut b.obs).unwrap();
+    let d_goal = |v: &VecEnv| -> Vec<f32> {
+        v.envs()
+            .iter()
+            .map(|e| {
+                let (g, p) = (e.goal(), e.state().base_pos);
+                (g.x - p[0]).hypot(g.y - p[1])
+            })
+            .collect()
+    };
+    let d0 = d_goal(&v);
+    let mut sum = vec![0.0f64; n];
+    // Zero actions: the robot settles and stands, far below the 1 m/s clip.
+    let a = vec![0.0f32; 12 * n];
+    for _ in 0..50 {
+        v.step(&a, &mut b.obs, &mut b.rew, &mut b.term, &mut b.trunc)
+            .unwrap();
+        assert!(b.term.iter().chain(&b.trunc).all(|&t| !t), "episode ended");
+        for (i, (s, &r)) in sum.iter_mut().zip(&b.rew).enumerate() {
+            assert!(r.abs() < 0.5 * dt, "env {i}: clipped {r}");
+            *s += r as f64;
+        }
+    }
+    let d1 = d_goal(&v);
+    for i in 0..n {
+        let covered = (d0[i] - d1[i]) as f64;
+        assert!(
+            (sum[i] - covered).abs() < 1e-3,
+            "env {i}: reward sum {} vs distance covered {covered}",
+            sum[i]
+        );
     }
 }
 

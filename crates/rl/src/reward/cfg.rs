@@ -24,6 +24,10 @@ pub struct RewardCfg {
     pub soft_joint_pos_limit: f32,
     /// Soft joint-velocity limits as a fraction of the URDF limit. Default 0.9.
     pub soft_joint_vel_limit: f32,
+    /// The approach speeds of `goal_approach_velocity` and `path_approach_velocity` are clipped
+    /// to [-approach_max_mps, approach_max_mps], m/s, so the terms pay for walking to the goal,
+    /// not sprinting. Must be finite and >= 0. Default 1.0.
+    pub approach_max_mps: f32,
     /// Clip the sum of all terms but `termination` at zero each control step, then add the
     /// termination penalty (legged_gym's `only_positive_rewards`). Early in training the
     /// regularisation penalties outweigh the navigation reward, so without the clip an episode
@@ -72,6 +76,7 @@ impl Default for RewardCfg {
             sigma_path_m: 2.0,
             soft_joint_pos_limit: 0.95,
             soft_joint_vel_limit: 0.9,
+            approach_max_mps: 1.0,
             clip_negative_total: false,
             weights: Self::stage1_weights(),
         }

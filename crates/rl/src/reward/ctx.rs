@@ -11,6 +11,12 @@ pub struct RewardCtx {
     pub d_center_m: f32,
     /// Distance along the centerline from the base's projection to the goal's, m (>= 0).
     pub d_path_m: f32,
+    /// Rate at which `d_goal_m` shrank over this control step, (d_goal_prev - d_goal) / step_dt,
+    /// m/s (positive when approaching the goal).
+    pub goal_approach_mps: f32,
+    /// Rate at which `d_path_m` shrank over this control step, (d_path_prev - d_path) / step_dt,
+    /// m/s (positive when progressing along the centerline towards the goal).
+    pub path_approach_mps: f32,
     /// The base is inside the goal region (position and yaw tolerance).
     pub in_goal_region: bool,
     /// This step's action.

@@ -20,6 +20,8 @@ pub const TERMS: &[(&str, TermFn)] = &[
     ("heading_error_abs", heading_error_abs),
     ("centerline_distance_tanh", centerline_distance_tanh),
     ("path_progress_tanh", path_progress_tanh),
+    ("goal_approach_velocity", goal_approach_velocity),
+    ("path_approach_velocity", path_approach_velocity),
     ("joint_power_abs", joint_power_abs),
     ("joint_torque_l2", joint_torque_l2),
     ("action_rate_l2", action_rate_l2),
@@ -49,6 +51,13 @@ pub struct RewardTable {
 impl RewardTable {
     /// Resolve the weight table; an unknown term name is an error naming it.
     pub fn new(cfg: &RewardCfg) -> Result<Self, ConfigError> {
+        // f32::clamp panics on a negative or NaN bound: refuse it here, once.
+        if !(cfg.approach_max_mps.is_finite() && cfg.approach_max_mps >= 0.0) {
+            return Err(ConfigError::Invalid(format!(
+                "reward.approach_max_mps = {} must be finite and >= 0",
+                cfg.approach_max_mps
+            )));
+        }
         let mut t = RewardTable {
             names: vec![],
             fns: vec![],

@@ -1,7 +1,7 @@
 //! Reward terms: small pure functions of a [`RewardCtx`].
 //!
-//! Every term returns an unsigned kernel; the sign and scale live in the weight table
-//! (`RewardCfg::weights`). Each function's doc line says what it measures.
+//! Every term but the two approach velocities returns an unsigned kernel; the sign and scale live
+//! in the weight table (`RewardCfg::weights`). Each function's doc line says what it measures.
 
 use super::cfg::RewardCfg;
 use super::ctx::RewardCtx;
@@ -36,6 +36,21 @@ pub fn centerline_distance_tanh(c: &RewardCtx, p: &RewardCfg) -> f32 {
 /// Path: (1 - tanh(d_path / sigma_path)) x (1 - tanh(d_center / sigma_center)).
 pub fn path_progress_tanh(c: &RewardCtx, p: &RewardCfg) -> f32 {
     tanh_kernel(c.d_path_m, p.sigma_path_m) * tanh_kernel(c.d_center_m, p.sigma_center_m)
+}
+
+/// Goal approach: potential-based shaping (Ng et al. 1999) of the navigation reward: the distance
+/// to the goal, differenced per second, clipped to +-approach_max, m/s (signed: retreating costs).
+pub fn goal_approach_velocity(c: &RewardCtx, p: &RewardCfg) -> f32 {
+    c.goal_approach_mps
+        .clamp(-p.approach_max_mps, p.approach_max_mps)
+}
+
+/// Path approach: d_path differenced per second, clipped to +-approach_max, m/s, gated by
+/// 1 - tanh(d_center / sigma_center) like the path reward, so progress pays near the centerline.
+pub fn path_approach_velocity(c: &RewardCtx, p: &RewardCfg) -> f32 {
+    c.path_approach_mps
+        .clamp(-p.approach_max_mps, p.approach_max_mps)
+        * tanh_kernel(c.d_center_m, p.sigma_center_m)
 }
 
 /// Mechanical power: sum |tau * qd| over the 12 joints, W (absolute, so braking earns nothing).

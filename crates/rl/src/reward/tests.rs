@@ -53,6 +53,38 @@ fn path_reward_is_gated_by_centerline_distance() {
 }
 
 #[test]
+fn approach_velocity_is_clipped_to_max() {
+    let mut c = ctx();
+    let p = cfg(); // approach_max_mps 1.0
+    for (v, want) in [(0.4, 0.4), (3.0, 1.0), (-2.0, -1.0)] {
+        c.goal_approach_mps = v;
+        c.path_approach_mps = v;
+        close(goal_approach_velocity(&c, &p), want);
+        close(path_approach_velocity(&c, &p), want); // d_center 0: no gating
+    }
+}
+
+#[test]
+fn path_approach_is_gated_by_centerline_distance() {
+    let mut c = ctx();
+    c.path_approach_mps = 0.5;
+    c.goal_approach_mps = 0.5;
+    c.d_center_m = 0.5; // sigma_center 0.5: factor 1 - tanh(1) = 0.238406
+    close(path_approach_velocity(&c, &cfg()), 0.5 * 0.238406);
+    close(goal_approach_velocity(&c, &cfg()), 0.5); // the goal term is not gated
+}
+
+#[test]
+fn negative_or_nan_approach_clip_is_an_error() {
+    for bad in [-0.5, f32::NAN] {
+        let mut p = cfg();
+        p.approach_max_mps = bad;
+        let e = RewardTable::new(&p).unwrap_err().to_string();
+        assert!(e.contains("approach_max_mps"), "{e}");
+    }
+}
+
+#[test]
 fn joint_terms_match_hand_values() {
     let mut c = ctx();
     c.action[0] = 1.0;

@@ -48,6 +48,70 @@ impl Actuator {
             .max(min)
             .min(max)
     }
+
+    /// The joint motor that applies [`Actuator::torque`] implicitly ([`PdMode::Implicit`]) over
+    /// one physics step starting at speed `qd`. Rapier bounds a motor's torque symmetrically,
+    /// `[-max, max]`, while the torque-speed curve is not symmetric at speed; so the middle of
+    /// the range, `offset`, is applied as an external torque and the motor covers
+    /// `offset +- half_range`. The motor's target absorbs the feed-forward torque and takes the
+    /// offset out again (`kp (target - q) = kp (q* - q) + tau_ff - offset`), so that inside the
+    /// limits offset and motor sum to the PD law, and at a limit to that limit.
+    ///
+    /// [`PdMode::Implicit`]: crate::PdMode::Implicit
+    #[inline]
+    pub fn drive(&self, j: usize, target: f32, qd: f32, feedforward: f32) -> Drive {
+        let [min, max] = self.limits(j, qd);
+        let offset = 0.5 * (min + max);
+        Drive {
+            target_rad: target + (feedforward - offset) / self.kp,
+            half_range_nm: 0.5 * (max - min),
+            offset_nm: offset,
+        }
+    }
+
+    /// The torque (N m) an implicit PD drive of joint `j` applied over a physics step that ended
+    /// at `(q, qd)` and started at speed `qd_start`: the PD law on the end-of-step state (for a
+    /// revolute joint `q = q_start + dt qd`, so this is `kp (q* - q_start - dt qd) - kd qd`),
+    /// clipped to the limits the step started with. It is exact for the converged solve of the
+    /// motor alone; Rapier neither reports a multibody motor's impulse nor iterates its
+    /// velocity solve to convergence (one sweep with the contacts), so it is the torque the
+    /// motor aimed at.
+    #[inline]
+    pub fn implicit_torque(
+        &self,
+        j: usize,
+        target: f32,
+        q: f32,
+        qd: f32,
+        feedforward: f32,
+        qd_start: f32,
+    ) -> f32 {
+        let [min, max] = self.limits(j, qd_start);
+        (self.kp * (target - q) - self.kd * qd + feedforward)
+            .max(min)
+            .min(max)
+    }
+
+    /// PD stiffness, N m/rad.
+    pub fn kp(&self) -> f32 {
+        self.kp
+    }
+
+    /// PD damping, N m s/rad.
+    pub fn kd(&self) -> f32 {
+        self.kd
+    }
+}
+
+/// One physics step of an implicit PD joint motor (see [`Actuator::drive`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Drive {
+    /// The motor's position target, rad.
+    pub target_rad: f32,
+    /// The motor's torque bound, N m (it applies at most this either way).
+    pub half_range_nm: f32,
+    /// The external torque applied alongside the motor, N m.
+    pub offset_nm: f32,
 }
 
 #[cfg(test)]
@@ -80,5 +144,28 @@ mod tests {
         // Braking a fast calf may use its higher effort limit, never more.
         assert_eq!(a.limits(2, 40.0)[0], -45.43);
         assert_eq!(a.limits(2, -15.0), [-11.75, 35.25]);
+    }
+
+    /// Offset plus the motor's PD torque (its target shifted) clipped to +-half_range is the
+    /// explicit law's torque, inside the limits and at them.
+    #[test]
+    fn implicit_drive_splits_the_clipped_law() {
+        let a = go2_like();
+        let kp = 25.0;
+        for (target, q, qd, ff) in [
+            (0.3, 0.1, 2.0, 0.5),
+            (10.0, 0.0, 15.0, 0.0),
+            (-10.0, 0.0, 15.0, 1.0),
+            (0.2, 0.4, -25.0, -2.0),
+        ] {
+            for j in [0, 2] {
+                let d = a.drive(j, target, qd, ff);
+                let motor = (kp * (d.target_rad - q) - a.kd() * qd)
+                    .clamp(-d.half_range_nm, d.half_range_nm);
+                let want = a.torque(j, target, q, qd, ff);
+                assert!((d.offset_nm + motor - want).abs() < 1e-4, "{j} {target} {qd}");
+                assert_eq!(a.implicit_torque(j, target, q, qd, ff, qd), want);
+            }
+        }
     }
 }

@@ -44,6 +44,25 @@ pub struct SimCfg {
     pub joint_limits: bool,
     /// Magnitude of gravity along -z, m/s^2. Default 9.81.
     pub gravity_m_s2: f32,
+    /// How the PD law is discretised in time. Default [`PdMode::Explicit`].
+    pub pd_mode: PdMode,
+}
+
+/// Time discretisation of the joint PD law (see [`crate::Actuator`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PdMode {
+    /// The torque is computed from the joint state at the start of each physics step, clipped
+    /// by the torque-speed curve, and held over the step as an external torque (Isaac Lab's
+    /// explicit actuator). Damped only while `kd * dt_s * diag(M^-1)` stays below 1.
+    #[default]
+    Explicit,
+    /// The PD law is a Rapier multibody joint motor (force-based, so `kp` and `kd` keep their
+    /// N m/rad and N m s/rad meaning) solved in the velocity solve against the end-of-step
+    /// velocity: `tau = kp (q* - q - dt qd') - kd qd'` with `qd'` the new velocity, so it stays
+    /// damped at any step. The torque-speed clipping uses the limits at the start-of-step speed.
+    /// Needs `kp > 0`.
+    Implicit,
 }
 
 impl Default for SimCfg {
@@ -62,6 +81,7 @@ impl Default for SimCfg {
             ccd_substeps: 0,
             joint_limits: true,
             gravity_m_s2: 9.81,
+            pd_mode: PdMode::Explicit,
         }
     }
 }
@@ -107,6 +127,9 @@ impl SimCfg {
         if !non_negative(self.gravity_m_s2) {
             return bad("gravity_m_s2", "must be >= 0");
         }
+        if self.pd_mode == PdMode::Implicit && self.kp <= 0.0 {
+            return bad("kp", "must be > 0 with pd_mode = \"implicit\"");
+        }
         Ok(())
     }
 }
@@ -133,6 +156,8 @@ mod tests {
         assert_eq!((c.kp, c.decimation, c.kd), (30.0, 2, 0.5));
         let err = toml::from_str::<SimCfg>("kp = 30.0\nstiffness = 1.0").unwrap_err();
         assert!(err.to_string().contains("stiffness"), "{err}");
+        let c: SimCfg = toml::from_str("pd_mode = \"implicit\"").unwrap();
+        assert_eq!((c.pd_mode, SimCfg::default().pd_mode), (PdMode::Implicit, PdMode::Explicit));
     }
 
     #[test]
@@ -147,5 +172,11 @@ mod tests {
             ..SimCfg::default()
         };
         assert!(c.validate().unwrap_err().to_string().contains("kd"));
+        let c = SimCfg {
+            kp: 0.0,
+            pd_mode: PdMode::Implicit,
+            ..SimCfg::default()
+        };
+        assert!(c.validate().unwrap_err().to_string().contains("kp"));
     }
 }

@@ -46,9 +46,9 @@ mod world;
 #[cfg(test)]
 mod alloc_count;
 
-pub use actuator::Actuator;
+pub use actuator::{Actuator, Drive};
 pub use batch::WorldBatch;
-pub use cfg::SimCfg;
+pub use cfg::{PdMode, SimCfg};
 pub use error::{ModelError, SimError};
 pub use model::{
     CollisionShape, Foot, JOINT_NAMES, Joint, LEGS, Link, LinkGroup, NUM_BODIES, NUM_JOINTS,

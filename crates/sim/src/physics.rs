@@ -4,7 +4,8 @@
 use rapier3d::math::{Pose as RPose, Rotation, Vector};
 use rapier3d::prelude::*;
 
-use crate::cfg::SimCfg;
+use crate::actuator::Drive;
+use crate::cfg::{PdMode, SimCfg};
 use crate::contacts::ColliderTag;
 use crate::frames::{quat_from_matrix, to_rapier};
 use crate::inertia::symmetric_eigen;
@@ -118,10 +119,19 @@ impl Physics {
             let axis = Vector::from(joint.axis);
             let align = RPose::from_rotation(Rotation::from_rotation_arc(Vector::X, axis));
             // No limits yet: `update_limit_constraints` adds them while they matter.
-            let builder = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+            let mut builder = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
                 .local_frame1(to_rapier(&joint.origin) * align)
                 .local_frame2(align)
                 .contacts_enabled(false);
+            if cfg.pd_mode == PdMode::Implicit {
+                // Force-based: the gains are N m/rad and N m s/rad (acceleration-based would
+                // scale them by the joint's effective mass). Target and torque bound are set
+                // before every step (`set_drives`); until then the motor applies nothing.
+                builder = builder
+                    .motor_model(JointAxis::AngX, MotorModel::ForceBased)
+                    .motor_position(JointAxis::AngX, 0.0, cfg.kp, cfg.kd)
+                    .motor_max_force(JointAxis::AngX, 0.0);
+            }
             world
                 .multibody_joints
                 .insert(
@@ -251,6 +261,26 @@ impl Physics {
             let body = &mut self.world.bodies[self.bodies[b]];
             body.reset_torques(false);
             body.add_torque(*t, false);
+        }
+    }
+
+    /// Sets each joint motor's target and torque bound for the next physics step (worlds with
+    /// [`PdMode::Implicit`] only: others have no motors, and this changes nothing there).
+    pub fn set_drives(&mut self, drives: &[Drive; NUM_JOINTS]) {
+        let mb = self
+            .world
+            .multibody_joints
+            .get_multibody_mut(self.multibody)
+            .expect("the multibody exists");
+        for (j, d) in drives.iter().enumerate() {
+            let data = &mut mb
+                .link_mut(self.body_link[j + 1])
+                .expect("joint link")
+                .joint
+                .data;
+            let motor = &mut data.motors[JointAxis::AngX as usize];
+            motor.target_pos = d.target_rad;
+            motor.max_force = d.half_range_nm;
         }
     }
 

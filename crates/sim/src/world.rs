@@ -5,8 +5,8 @@ use std::sync::Arc;
 use rapier3d::math::Vector;
 use stairdog_terrain::Pose;
 
-use crate::actuator::Actuator;
-use crate::cfg::SimCfg;
+use crate::actuator::{Actuator, Drive};
+use crate::cfg::{PdMode, SimCfg};
 use crate::contacts::ContactAccumulator;
 use crate::frames::from_rapier;
 use crate::model::{NUM_BODIES, NUM_JOINTS, RobotModel};
@@ -38,6 +38,11 @@ struct StepScratch {
     qd: [f32; NUM_JOINTS],
     qd_start: [f32; NUM_JOINTS],
     tau: [f32; NUM_JOINTS],
+    /// Implicit PD: the joint speeds at the start of the physics step, its motor drives and
+    /// their external torque offsets.
+    qd_step_start: [f32; NUM_JOINTS],
+    drives: [Drive; NUM_JOINTS],
+    offset: [f32; NUM_JOINTS],
     body_torque: [Vector; NUM_BODIES],
     power_w: f32,
     abs_power_w: f32,
@@ -123,7 +128,9 @@ impl World {
     }
 
     /// One control step: `decimation` physics steps, each evaluating the PD law on the current
-    /// joint state and applying the clipped torques. Allocates nothing of its own.
+    /// joint state and applying the clipped torques (with [`PdMode::Implicit`], setting the
+    /// joint motors that solve it against the end-of-step velocity). Allocates nothing of its
+    /// own.
     pub fn step(&mut self) -> StepStatus {
         if !self.begin_control_step() {
             return StepStatus::NonFinite;
@@ -218,10 +225,13 @@ impl World {
         true
     }
 
-    /// PD torques from the current joint state, applied for the next physics step, and the
-    /// joint limits that apply to it.
+    /// PD torques from the current joint state (or the implicit PD motors), applied for the next
+    /// physics step, and the joint limits that apply to it.
     fn apply_torques(&mut self) {
-        self.compute_torques();
+        match self.cfg.pd_mode {
+            PdMode::Explicit => self.compute_torques(),
+            PdMode::Implicit => self.compute_drives(),
+        }
         self.physics.update_limit_constraints(&self.scratch.q);
         self.physics.set_body_torques(&self.scratch.body_torque);
     }
@@ -236,6 +246,20 @@ impl World {
         self.physics.body_torques(&s.tau, &mut s.body_torque);
     }
 
+    /// The implicit PD motors for the next physics step and their external torque offsets.
+    fn compute_drives(&mut self) {
+        let s = &mut self.scratch;
+        for j in 0..NUM_JOINTS {
+            s.drives[j] = self
+                .actuator
+                .drive(j, self.targets[j], s.qd[j], self.feedforward[j]);
+            s.offset[j] = s.drives[j].offset_nm;
+        }
+        s.qd_step_start = s.qd;
+        self.physics.body_torques(&s.offset, &mut s.body_torque);
+        self.physics.set_drives(&s.drives);
+    }
+
     /// Reads the joint state a physics step produced and accumulates power and contacts;
     /// false (world stopped) if the state is no longer finite.
     fn end_physics_step(&mut self) -> bool {
@@ -245,6 +269,18 @@ impl World {
         }
         let s = &mut self.scratch;
         self.physics.read_joints(&mut s.q, &mut s.qd);
+        if self.cfg.pd_mode == PdMode::Implicit {
+            for j in 0..NUM_JOINTS {
+                s.tau[j] = self.actuator.implicit_torque(
+                    j,
+                    self.targets[j],
+                    s.q[j],
+                    s.qd[j],
+                    self.feedforward[j],
+                    s.qd_step_start[j],
+                );
+            }
+        }
         for j in 0..NUM_JOINTS {
             let p = s.tau[j] * s.qd[j];
             s.power_w += p;

@@ -1,16 +1,30 @@
 //! Pins the actuator limits: whatever the targets, no joint torque ever leaves the DC-motor
 //! range at the joint's speed, nor the URDF effort limit; and the limits are really reached.
+//! Under either PD discretisation (the implicit one reports the torque its motors aimed at,
+//! clipped at the start-of-step speed).
 
 use stairdog_sim::fixtures::{self, Gait, TestStairs};
-use stairdog_sim::{NUM_JOINTS, ResetState, RobotModel, SimCfg, StepStatus, TerrainShapes, World};
+use stairdog_sim::{
+    NUM_JOINTS, PdMode, ResetState, RobotModel, SimCfg, StepStatus, TerrainShapes, World,
+};
 
 #[test]
 fn torque_never_exceeds_its_limit() {
+    torque_stays_within_limits(PdMode::Explicit);
+}
+
+#[test]
+fn implicit_pd_torque_never_exceeds_its_limit() {
+    torque_stays_within_limits(PdMode::Implicit);
+}
+
+fn torque_stays_within_limits(pd_mode: PdMode) {
     let model = RobotModel::go2().unwrap();
     // One physics step per control step, so the state before a step holds the joint speed the
     // torque of that step was clipped at.
     let cfg = SimCfg {
         decimation: 1,
+        pd_mode,
         ..SimCfg::default()
     };
     let stairs = TestStairs::default();
@@ -59,6 +73,6 @@ fn torque_never_exceeds_its_limit() {
     }
     assert!(
         at_limit > 1000 && fast > 100,
-        "the limits were hardly exercised: {at_limit} clipped, {fast} at speed"
+        "{pd_mode:?}: the limits were hardly exercised: {at_limit} clipped, {fast} at speed"
     );
 }

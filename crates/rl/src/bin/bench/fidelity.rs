@@ -8,13 +8,15 @@ use std::time::Instant;
 
 use clap::{Args, ValueEnum};
 use stairdog_sim::fidelity::{self, Check, Fidelity, GaitScenario, Limit, Tolerances};
-use stairdog_sim::{LinkGroup, NUM_JOINTS, RobotModel, SimCfg, WorldBatch};
+use stairdog_sim::{LinkGroup, NUM_JOINTS, PdMode, RobotModel, SimCfg, WorldBatch};
 
 #[derive(Args)]
 pub struct FidelityArgs {
-    /// Candidates, comma-separated, each `D` or `D:I`: D physics steps per 20 ms control step
-    /// (dt = 20 ms / D), I Rapier solver iterations (default 1). The reference (4:1) is always
-    /// measured first.
+    /// Candidates, comma-separated, each `D`, `Di`, `D:I` or `Di:I`: D physics steps per 20 ms
+    /// control step (dt = 20 ms / D), a suffix `i` for the implicit PD law (joint motors solved
+    /// with the velocities, `SimCfg::pd_mode = implicit`; explicit PD without it), I Rapier
+    /// solver iterations (default 1). E.g. `2i` is 10 ms x 2 with implicit PD. The reference
+    /// (4:1, explicit) is always measured first.
     #[arg(long, value_delimiter = ',', default_value = "2,3,5,8")]
     candidates: Vec<String>,
     /// Robot colliders the candidates go without, comma-separated (the reference keeps the
@@ -213,14 +215,24 @@ fn parse_candidate(
     dropped: &[Part],
 ) -> Result<Candidate, Box<dyn Error>> {
     let (d, i) = spec.split_once(':').unwrap_or((spec, "1"));
-    let bad = || format!("candidate `{spec}`: expected D or D:I (positive integers)");
-    let decimation: u32 = d.trim().parse().map_err(|_| bad())?;
+    let bad = || {
+        format!("candidate `{spec}`: expected D, Di, D:I or Di:I (D, I positive integers)")
+    };
+    let d = d.trim();
+    let (d, pd_mode) = match d.strip_suffix('i') {
+        Some(d) => (d, PdMode::Implicit),
+        None => (d, PdMode::Explicit),
+    };
+    let decimation: u32 = d.parse().map_err(|_| bad())?;
     let iterations: usize = i.trim().parse().map_err(|_| bad())?;
     if decimation == 0 || iterations == 0 {
         return Err(bad().into());
     }
     let dt_s = fidelity::CONTROL_DT_S / decimation as f32;
     let mut label = format!("{} ms x {decimation}", num(dt_s * 1e3));
+    if pd_mode == PdMode::Implicit {
+        label += ", implicit PD";
+    }
     if iterations > 1 {
         label += &format!(", {iterations} solver iterations");
     }
@@ -237,6 +249,7 @@ fn parse_candidate(
             dt_s,
             decimation,
             solver_iterations: iterations,
+            pd_mode,
             ..fidelity::reference_cfg()
         },
         model: model.clone(),
@@ -296,4 +309,28 @@ fn thread_cpu_s() -> f64 {
         .ok()
         .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
         .map_or(f64::NAN, |ns| ns * 1e-9)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn candidate_specs() {
+        let model = RobotModel::go2().unwrap();
+        let c = parse_candidate("2", &model, &[]).unwrap();
+        assert_eq!((c.cfg.decimation, c.cfg.pd_mode), (2, PdMode::Explicit));
+        assert_eq!(c.label, "10.00 ms x 2");
+        let c = parse_candidate("2i", &model, &[]).unwrap();
+        assert_eq!((c.cfg.decimation, c.cfg.pd_mode), (2, PdMode::Implicit));
+        assert!((c.cfg.dt_s - 0.01).abs() < 1e-9 && c.label.contains("implicit"));
+        let c = parse_candidate(" 4i:2", &model, &[]).unwrap();
+        assert_eq!(
+            (c.cfg.decimation, c.cfg.solver_iterations, c.cfg.pd_mode),
+            (4, 2, PdMode::Implicit)
+        );
+        for bad in ["i", "0i", "2x", "2ii", "2:i", "2i:0"] {
+            assert!(parse_candidate(bad, &model, &[]).is_err(), "{bad}");
+        }
+    }
 }

@@ -92,6 +92,52 @@ impl Actuator {
             .min(max)
     }
 
+    /// The mass-matrix implicit PD of joint `j` ([`PdMode::ImplicitSpring`]) for one physics
+    /// step from `(q, qd)`: an implicit spring resting at `q* + tau_ff / kp` with damping `kd`
+    /// while the explicit law's torque is inside the limits, else the limit it passes, held.
+    ///
+    /// [`PdMode::ImplicitSpring`]: crate::PdMode::ImplicitSpring
+    #[inline]
+    pub fn spring(&self, j: usize, target: f32, q: f32, qd: f32, feedforward: f32) -> Spring {
+        let [min, max] = self.limits(j, qd);
+        let tau = self.kp * (target - q) - self.kd * qd + feedforward;
+        if min <= tau && tau <= max {
+            Spring {
+                active: true,
+                rest_rad: target + feedforward / self.kp,
+                torque_nm: 0.0,
+            }
+        } else {
+            Spring {
+                active: false,
+                rest_rad: 0.0,
+                torque_nm: tau.max(min).min(max),
+            }
+        }
+    }
+
+    /// The torque (N m) `spring` applied over a physics step that ended at `(q, qd)`: exactly
+    /// `kp (q* - (q - back_s qd)) - kd qd + tau_ff` while the spring was on, else the held
+    /// limit. `back_s` is 0 for backward Euler (the law at the end of the step) and `dt / 2`
+    /// for the midpoint spring. The law is evaluated after the step, so it may pass the limits
+    /// a little.
+    #[inline]
+    pub fn spring_torque(
+        &self,
+        spring: &Spring,
+        target: f32,
+        q: f32,
+        qd: f32,
+        feedforward: f32,
+        back_s: f32,
+    ) -> f32 {
+        if spring.active {
+            self.kp * (target - (q - back_s * qd)) - self.kd * qd + feedforward
+        } else {
+            spring.torque_nm
+        }
+    }
+
     /// PD stiffness, N m/rad.
     pub fn kp(&self) -> f32 {
         self.kp
@@ -112,6 +158,17 @@ pub struct Drive {
     pub half_range_nm: f32,
     /// The external torque applied alongside the motor, N m.
     pub offset_nm: f32,
+}
+
+/// One physics step of the mass-matrix implicit PD (see [`Actuator::spring`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Spring {
+    /// Whether the implicit spring and damper are on.
+    pub active: bool,
+    /// The spring's rest angle, rad.
+    pub rest_rad: f32,
+    /// The external torque held over the step while the spring is off, N m.
+    pub torque_nm: f32,
 }
 
 #[cfg(test)]

@@ -63,6 +63,20 @@ pub enum PdMode {
     /// damped at any step. The torque-speed clipping uses the limits at the start-of-step speed.
     /// Needs `kp > 0`.
     Implicit,
+    /// Backward Euler on the PD law through the whole multibody mass matrix: Rapier's implicit
+    /// joint spring (stiffness `kp`, rest at the target) and joint damping `kd`, integrated with
+    /// the free velocities, so the contacts are solved against the stiffened joints. Neither
+    /// can be bounded, so a joint whose explicit PD torque at the start of the step is outside
+    /// the torque-speed limits gets that limit as an external torque for the step instead.
+    /// Needs `kp > 0`.
+    ImplicitSpring,
+    /// As [`PdMode::ImplicitSpring`], but the spring pulls from the middle of the step's
+    /// motion, `q + dt qd' / 2`, not its end (Rapier's damping set to `kd - kp dt / 2`, which
+    /// with the spring's own `kp dt` gives `kd + kp dt / 2` on `qd'`): backward Euler's spring
+    /// damps by an extra `kp dt / 2` against the continuous law, the explicit law by `kp dt / 2`
+    /// too little; the midpoint spring has no such first-order error and stays unconditionally
+    /// stable. Needs `kp > 0`.
+    ImplicitMidpoint,
 }
 
 impl Default for SimCfg {
@@ -127,8 +141,8 @@ impl SimCfg {
         if !non_negative(self.gravity_m_s2) {
             return bad("gravity_m_s2", "must be >= 0");
         }
-        if self.pd_mode == PdMode::Implicit && self.kp <= 0.0 {
-            return bad("kp", "must be > 0 with pd_mode = \"implicit\"");
+        if self.pd_mode != PdMode::Explicit && self.kp <= 0.0 {
+            return bad("kp", "must be > 0 with an implicit pd_mode");
         }
         Ok(())
     }

@@ -46,7 +46,7 @@ mod world;
 #[cfg(test)]
 mod alloc_count;
 
-pub use actuator::{Actuator, Drive};
+pub use actuator::{Actuator, Drive, Spring};
 pub use batch::WorldBatch;
 pub use cfg::{PdMode, SimCfg};
 pub use error::{ModelError, SimError};

@@ -4,7 +4,7 @@
 use rapier3d::math::{Pose as RPose, Rotation, Vector};
 use rapier3d::prelude::*;
 
-use crate::actuator::Drive;
+use crate::actuator::{Drive, Spring};
 use crate::cfg::{PdMode, SimCfg};
 use crate::contacts::ColliderTag;
 use crate::frames::{quat_from_matrix, to_rapier};
@@ -284,6 +284,24 @@ impl Physics {
         }
     }
 
+    /// Sets each joint's implicit spring (stiffness `kp`, rest angle) and damping `kd` for the next
+    /// physics step, or neither where `springs` says off ([`PdMode::ImplicitSpring`]).
+    pub fn set_springs(&mut self, springs: &[Spring; NUM_JOINTS], kp: f32, kd: f32) {
+        let mb = self
+            .world
+            .multibody_joints
+            .get_multibody_mut(self.multibody)
+            .expect("the multibody exists");
+        for (j, s) in springs.iter().enumerate() {
+            let (k, d) = if s.active { (kp, kd) } else { (0.0, 0.0) };
+            mb.damping_mut()[self.joint_dof[j]] = d;
+            mb.link_mut(self.body_link[j + 1])
+                .expect("joint link")
+                .joint
+                .set_spring(JointAxis::AngX as usize, k, s.rest_rad);
+        }
+    }
+
     /// Gives Rapier the limit constraint of exactly the joints that are past a limit at `q`.
     /// Rapier's multibody limit only pushes back once a joint is beyond it (a correction after
     /// the fact), yet costs a mass-matrix solve in every step it exists; leaving it out while
@@ -454,5 +472,54 @@ mod tests {
         assert_eq!(p.base_pose().translation, Vector::from(s.base_pos));
         assert_eq!(p.base_velocity().0, Vector::from(s.lin_vel_w));
         assert!(p.multibody().damping().iter().all(|d| *d == 0.0));
+    }
+
+    /// Explicit PD leaves Rapier's joints as they were (no motor, spring or damping); the motor
+    /// PD gives every joint a force-based motor with the PD gains, the mass-matrix PD springs
+    /// and damping on exactly the joints whose spring is on.
+    #[test]
+    fn pd_modes_set_up_the_joints() {
+        let model = RobotModel::go2().unwrap();
+        let joint = |p: &Physics, j: usize| p.multibody().link(p.body_link[j + 1]).unwrap().joint;
+        let explicit = Physics::new(&model, &SimCfg::default(), None);
+        for j in 0..NUM_JOINTS {
+            let jt = joint(&explicit, j);
+            assert!(jt.data.motor_axes.is_empty());
+            assert_eq!(jt.spring(JointAxis::AngX as usize), (0.0, 0.0));
+        }
+        let cfg = SimCfg {
+            pd_mode: PdMode::Implicit,
+            ..SimCfg::default()
+        };
+        let mut motors = Physics::new(&model, &cfg, None);
+        let drives = std::array::from_fn(|j| Drive {
+            target_rad: j as f32,
+            half_range_nm: 2.0,
+            offset_nm: 0.0,
+        });
+        motors.set_drives(&drives);
+        for j in 0..NUM_JOINTS {
+            let m = *joint(&motors, j).data.motor(JointAxis::AngX).unwrap();
+            assert_eq!(m.model, MotorModel::ForceBased);
+            assert_eq!((m.stiffness, m.damping), (cfg.kp, cfg.kd));
+            assert_eq!((m.target_pos, m.max_force), (j as f32, 2.0));
+        }
+        let cfg = SimCfg {
+            pd_mode: PdMode::ImplicitSpring,
+            ..SimCfg::default()
+        };
+        let mut springs = Physics::new(&model, &cfg, None);
+        let on = std::array::from_fn(|j| Spring {
+            active: j % 2 == 0,
+            rest_rad: 0.5,
+            torque_nm: 0.0,
+        });
+        springs.set_springs(&on, cfg.kp, cfg.kd);
+        for j in 0..NUM_JOINTS {
+            let (k, d) = if j % 2 == 0 { (cfg.kp, cfg.kd) } else { (0.0, 0.0) };
+            assert_eq!(joint(&springs, j).spring(JointAxis::AngX as usize), (k, 0.5));
+            assert_eq!(springs.multibody().damping()[springs.joint_dof[j]], d);
+            assert!(joint(&springs, j).data.motor_axes.is_empty());
+        }
     }
 }

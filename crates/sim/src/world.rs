@@ -5,7 +5,7 @@ use std::sync::Arc;
 use rapier3d::math::Vector;
 use stairdog_terrain::Pose;
 
-use crate::actuator::{Actuator, Drive};
+use crate::actuator::{Actuator, Drive, Spring};
 use crate::cfg::{PdMode, SimCfg};
 use crate::contacts::ContactAccumulator;
 use crate::frames::from_rapier;
@@ -43,6 +43,8 @@ struct StepScratch {
     qd_step_start: [f32; NUM_JOINTS],
     drives: [Drive; NUM_JOINTS],
     offset: [f32; NUM_JOINTS],
+    /// Mass-matrix implicit PD: each joint's spring for the step.
+    springs: [Spring; NUM_JOINTS],
     body_torque: [Vector; NUM_BODIES],
     power_w: f32,
     abs_power_w: f32,
@@ -231,6 +233,7 @@ impl World {
         match self.cfg.pd_mode {
             PdMode::Explicit => self.compute_torques(),
             PdMode::Implicit => self.compute_drives(),
+            PdMode::ImplicitSpring | PdMode::ImplicitMidpoint => self.compute_springs(),
         }
         self.physics.update_limit_constraints(&self.scratch.q);
         self.physics.set_body_torques(&self.scratch.body_torque);
@@ -260,6 +263,32 @@ impl World {
         self.physics.set_drives(&s.drives);
     }
 
+    /// The implicit springs for the next physics step and the held torques of the joints whose
+    /// spring is off.
+    fn compute_springs(&mut self) {
+        let back_s = self.spring_back_s();
+        let s = &mut self.scratch;
+        for j in 0..NUM_JOINTS {
+            s.springs[j] =
+                self.actuator
+                    .spring(j, self.targets[j], s.q[j], s.qd[j], self.feedforward[j]);
+            s.offset[j] = s.springs[j].torque_nm;
+        }
+        self.physics.body_torques(&s.offset, &mut s.body_torque);
+        let (kp, kd) = (self.actuator.kp(), self.actuator.kd());
+        let kd = kd - kp * back_s;
+        self.physics.set_springs(&s.springs, kp, kd);
+    }
+
+    /// How far back along the step's motion the implicit spring pulls from, seconds: 0 for
+    /// backward Euler (the end of the step), dt / 2 for the midpoint spring.
+    fn spring_back_s(&self) -> f32 {
+        match self.cfg.pd_mode {
+            PdMode::ImplicitMidpoint => 0.5 * self.cfg.dt_s,
+            _ => 0.0,
+        }
+    }
+
     /// Reads the joint state a physics step produced and accumulates power and contacts;
     /// false (world stopped) if the state is no longer finite.
     fn end_physics_step(&mut self) -> bool {
@@ -267,18 +296,34 @@ impl World {
             self.state.non_finite = true;
             return false;
         }
+        let back_s = self.spring_back_s();
         let s = &mut self.scratch;
         self.physics.read_joints(&mut s.q, &mut s.qd);
-        if self.cfg.pd_mode == PdMode::Implicit {
-            for j in 0..NUM_JOINTS {
-                s.tau[j] = self.actuator.implicit_torque(
-                    j,
-                    self.targets[j],
-                    s.q[j],
-                    s.qd[j],
-                    self.feedforward[j],
-                    s.qd_step_start[j],
-                );
+        match self.cfg.pd_mode {
+            PdMode::Explicit => {}
+            PdMode::Implicit => {
+                for j in 0..NUM_JOINTS {
+                    s.tau[j] = self.actuator.implicit_torque(
+                        j,
+                        self.targets[j],
+                        s.q[j],
+                        s.qd[j],
+                        self.feedforward[j],
+                        s.qd_step_start[j],
+                    );
+                }
+            }
+            PdMode::ImplicitSpring | PdMode::ImplicitMidpoint => {
+                for j in 0..NUM_JOINTS {
+                    s.tau[j] = self.actuator.spring_torque(
+                        &s.springs[j],
+                        self.targets[j],
+                        s.q[j],
+                        s.qd[j],
+                        self.feedforward[j],
+                        back_s,
+                    );
+                }
             }
         }
         for j in 0..NUM_JOINTS {

@@ -7,8 +7,8 @@
 
 use std::sync::{Arc, OnceLock};
 
-use stairdog_sim::fidelity::{self, Fidelity, StepResponse, Tolerances};
-use stairdog_sim::{RobotModel, SimCfg};
+use stairdog_sim::fidelity::{self, Fidelity, StanceScenario, StepResponse, Tolerances};
+use stairdog_sim::{PdMode, RobotModel, SimCfg};
 
 fn model() -> Arc<RobotModel> {
     RobotModel::go2().unwrap()
@@ -122,4 +122,70 @@ fn explicit_pd_chatters_at_10_ms_as_its_damping_number_predicts() {
         assert!(s.velocity_reversals <= 2, "{decimation}: {s:?}");
         assert!(s.max_deviation_rad(r) < 0.03, "{decimation}: {s:?}");
     }
+}
+
+/// `rate`, with the PD law of `pd_mode` and `pgs` PGS iterations.
+fn implicit(decimation: u32, pd_mode: PdMode, pgs: usize) -> SimCfg {
+    SimCfg {
+        pd_mode,
+        pgs_iterations: pgs,
+        ..rate(decimation)
+    }
+}
+
+/// Either implicit PD law follows the calf step at 10 ms without the explicit law's chatter:
+/// one velocity reversal at most, little overshoot, at rest on the target by 0.2 s. (Not
+/// within the 0.03 rad bar of the explicit reference: about 0.05, as at 5 ms, because the
+/// implicit law is a different discretisation, not because of the step; docs/perf.md.)
+#[test]
+fn implicit_pd_does_not_chatter_at_10_ms() {
+    let model = model();
+    for (pd_mode, pgs) in [(PdMode::Implicit, 1), (PdMode::ImplicitSpring, 1)] {
+        let s = StepResponse::run(&model, &implicit(2, pd_mode, pgs));
+        assert!(!s.non_finite, "{pd_mode:?}");
+        assert!(s.velocity_reversals <= 2, "{pd_mode:?}: {s:?}");
+        assert!(s.overshoot_rad < 0.03, "{pd_mode:?}: {s:?}");
+        assert!(s.final_error_rad < 0.01, "{pd_mode:?}: {s:?}");
+        assert!(s.max_deviation_rad(&reference().calf_step) < 0.08, "{pd_mode:?}");
+    }
+}
+
+/// Standing at 10 ms: the mass-matrix implicit PD, and the motor PD given 4 PGS iterations,
+/// hold the default pose within the stance bars on height, penetration, slip and contacts
+/// (flat ground and stairs). With one PGS iteration the motors sag: a motor solved once
+/// against its joint's free-floating `diag(M^-1)` before the contacts expects the joint to
+/// move under its own impulse, which the feet then stop, so it delivers about
+/// `1 / (1 + dt (kp dt + kd) m)` of the static PD torque.
+#[test]
+fn implicit_pd_holds_the_standing_pose_at_10_ms() {
+    let model = model();
+    let tol = Tolerances::default();
+    let r = reference();
+    for (pd_mode, pgs) in [(PdMode::ImplicitSpring, 1), (PdMode::Implicit, 4)] {
+        let cfg = implicit(2, pd_mode, pgs);
+        for (scene, sc, rs) in [
+            ("flat", StanceScenario::Flat, &r.stand_flat),
+            ("stairs", StanceScenario::Stairs, &r.stand_stairs),
+        ] {
+            let s = sc.run(&model, &cfg).unwrap();
+            let what = format!("{pd_mode:?} x{pgs} {scene}: {s:?}");
+            assert!(!s.non_finite && s.feet_only, "{what}");
+            assert!(
+                (s.base_height_m - rs.base_height_m).abs() <= tol.stand_height_m,
+                "{what}"
+            );
+            assert!(s.max_penetration_m <= tol.stand_penetration_m, "{what}");
+            assert!(s.slip_m_s <= tol.stand_slip_m_s, "{what}");
+            // Base drift: within the bar on the stairs, a little over it on flat ground
+            // (6.6 mm/s against the bar's 5) at 10 ms as at 5 ms: see docs/perf.md.
+            assert!(s.base_drift_m_s <= 2.0 * tol.stand_slip_m_s, "{what}");
+        }
+    }
+    let sagging = StanceScenario::Flat
+        .run(&model, &implicit(2, PdMode::Implicit, 1))
+        .unwrap();
+    assert!(
+        sagging.base_height_m < r.stand_flat.base_height_m - 0.02,
+        "{sagging:?}"
+    );
 }

@@ -12,13 +12,22 @@ use stairdog_sim::{LinkGroup, NUM_JOINTS, PdMode, RobotModel, SimCfg, WorldBatch
 
 #[derive(Args)]
 pub struct FidelityArgs {
-    /// Candidates, comma-separated, each `D`, `Di`, `D:I` or `Di:I`: D physics steps per 20 ms
-    /// control step (dt = 20 ms / D), a suffix `i` for the implicit PD law (joint motors solved
-    /// with the velocities, `SimCfg::pd_mode = implicit`; explicit PD without it), I Rapier
-    /// solver iterations (default 1). E.g. `2i` is 10 ms x 2 with implicit PD. The reference
-    /// (4:1, explicit) is always measured first.
+    /// Candidates, comma-separated, each `D[m][:I[:P]]`: D physics steps per 20 ms control
+    /// step (dt = 20 ms / D); m the PD law, none for explicit, `i` for implicit through Rapier
+    /// joint motors (`SimCfg::pd_mode = implicit`), `s` for implicit through the multibody mass
+    /// matrix (`implicit_spring`), `m` for the same with the spring at the step's midpoint
+    /// (`implicit_midpoint`); I Rapier solver iterations (substeps, default 1); P PGS
+    /// iterations per substep (default 1). E.g. `2i` is 10 ms x 2 with motor PD, `2s:1:4` 10 ms
+    /// x 2 with mass-matrix PD and 4 PGS iterations. The reference (5 ms x 4, explicit, 1:1) is
+    /// always measured first.
     #[arg(long, value_delimiter = ',', default_value = "2,3,5,8")]
     candidates: Vec<String>,
+    /// The settings every candidate is compared with, a candidate spec as above. Default `4`,
+    /// the project's reference (`fidelity::reference_cfg`); the bar was set for it, so another
+    /// reference answers a different question (e.g. `4s` for: is 10 ms as faithful to 5 ms
+    /// under the same PD law?).
+    #[arg(long, default_value = "4")]
+    reference: String,
     /// Robot colliders the candidates go without, comma-separated (the reference keeps the
     /// URDF's full set): `head`, `hip`, `thigh`, `calf` (the three shank cylinders, not the foot).
     #[arg(long, value_enum, value_delimiter = ',')]
@@ -75,11 +84,11 @@ struct Cost {
 
 pub fn run(args: &FidelityArgs) -> Result<(), Box<dyn Error>> {
     let full = RobotModel::go2()?;
-    let reference = Candidate {
-        label: "5 ms x 4 (reference)".into(),
-        cfg: fidelity::reference_cfg(),
-        model: full.clone(),
-    };
+    let mut reference = parse_candidate(&args.reference, &full, &[])?;
+    if reference.cfg == fidelity::reference_cfg() {
+        reference.label = "5 ms x 4".into();
+    }
+    reference.label += " (reference)";
     let drop = &args.drop_colliders;
     let model = if drop.is_empty() {
         full.clone()
@@ -214,27 +223,50 @@ fn parse_candidate(
     model: &Arc<RobotModel>,
     dropped: &[Part],
 ) -> Result<Candidate, Box<dyn Error>> {
-    let (d, i) = spec.split_once(':').unwrap_or((spec, "1"));
     let bad = || {
-        format!("candidate `{spec}`: expected D, Di, D:I or Di:I (D, I positive integers)")
+        format!(
+            "candidate `{spec}`: expected D[m][:I[:P]] (D, I, P positive integers, m `i`, `s` or `m`)"
+        )
     };
-    let d = d.trim();
-    let (d, pd_mode) = match d.strip_suffix('i') {
-        Some(d) => (d, PdMode::Implicit),
-        None => (d, PdMode::Explicit),
+    let mut fields = spec.split(':').map(str::trim);
+    let d = fields.next().unwrap_or_default();
+    let mut count = |default: &str| -> Result<usize, String> {
+        match fields.next().unwrap_or(default).parse() {
+            Ok(n) if n > 0 => Ok(n),
+            _ => Err(bad()),
+        }
+    };
+    let iterations = count("1")?;
+    let pgs = count("1")?;
+    if fields.next().is_some() {
+        return Err(bad().into());
+    }
+    let (d, pd_mode) = if let Some(d) = d.strip_suffix('i') {
+        (d, PdMode::Implicit)
+    } else if let Some(d) = d.strip_suffix('s') {
+        (d, PdMode::ImplicitSpring)
+    } else if let Some(d) = d.strip_suffix('m') {
+        (d, PdMode::ImplicitMidpoint)
+    } else {
+        (d, PdMode::Explicit)
     };
     let decimation: u32 = d.parse().map_err(|_| bad())?;
-    let iterations: usize = i.trim().parse().map_err(|_| bad())?;
-    if decimation == 0 || iterations == 0 {
+    if decimation == 0 {
         return Err(bad().into());
     }
     let dt_s = fidelity::CONTROL_DT_S / decimation as f32;
     let mut label = format!("{} ms x {decimation}", num(dt_s * 1e3));
-    if pd_mode == PdMode::Implicit {
-        label += ", implicit PD";
+    match pd_mode {
+        PdMode::Explicit => {}
+        PdMode::Implicit => label += ", implicit PD (motors)",
+        PdMode::ImplicitSpring => label += ", implicit PD (mass matrix)",
+        PdMode::ImplicitMidpoint => label += ", implicit PD (mass matrix, midpoint spring)",
     }
     if iterations > 1 {
         label += &format!(", {iterations} solver iterations");
+    }
+    if pgs > 1 {
+        label += &format!(", {pgs} PGS iterations");
     }
     if !dropped.is_empty() {
         let parts: Vec<String> = dropped
@@ -249,6 +281,7 @@ fn parse_candidate(
             dt_s,
             decimation,
             solver_iterations: iterations,
+            pgs_iterations: pgs,
             pd_mode,
             ..fidelity::reference_cfg()
         },
@@ -329,7 +362,15 @@ mod tests {
             (c.cfg.decimation, c.cfg.solver_iterations, c.cfg.pd_mode),
             (4, 2, PdMode::Implicit)
         );
-        for bad in ["i", "0i", "2x", "2ii", "2:i", "2i:0"] {
+        let c = parse_candidate("2s:1:4", &model, &[]).unwrap();
+        assert_eq!(
+            (c.cfg.solver_iterations, c.cfg.pgs_iterations, c.cfg.pd_mode),
+            (1, 4, PdMode::ImplicitSpring)
+        );
+        assert!(c.label.contains("mass matrix") && c.label.contains("4 PGS"));
+        let c = parse_candidate("2m", &model, &[]).unwrap();
+        assert_eq!(c.cfg.pd_mode, PdMode::ImplicitMidpoint);
+        for bad in ["i", "0i", "2x", "2ii", "2is", "2:i", "2i:0", "2:1:0", "2:1:1:1"] {
             assert!(parse_candidate(bad, &model, &[]).is_err(), "{bad}");
         }
     }

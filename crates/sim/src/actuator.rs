@@ -220,7 +220,10 @@ mod tests {
                 let motor = (kp * (d.target_rad - q) - a.kd() * qd)
                     .clamp(-d.half_range_nm, d.half_range_nm);
                 let want = a.torque(j, target, q, qd, ff);
-                assert!((d.offset_nm + motor - want).abs() < 1e-4, "{j} {target} {qd}");
+                assert!(
+                    (d.offset_nm + motor - want).abs() < 1e-4,
+                    "{j} {target} {qd}"
+                );
                 assert_eq!(a.implicit_torque(j, target, q, qd, ff, qd), want);
             }
         }

@@ -171,7 +171,10 @@ mod tests {
         let err = toml::from_str::<SimCfg>("kp = 30.0\nstiffness = 1.0").unwrap_err();
         assert!(err.to_string().contains("stiffness"), "{err}");
         let c: SimCfg = toml::from_str("pd_mode = \"implicit\"").unwrap();
-        assert_eq!((c.pd_mode, SimCfg::default().pd_mode), (PdMode::Implicit, PdMode::Explicit));
+        assert_eq!(
+            (c.pd_mode, SimCfg::default().pd_mode),
+            (PdMode::Implicit, PdMode::Explicit)
+        );
     }
 
     #[test]

@@ -516,8 +516,15 @@ mod tests {
         });
         springs.set_springs(&on, cfg.kp, cfg.kd);
         for j in 0..NUM_JOINTS {
-            let (k, d) = if j % 2 == 0 { (cfg.kp, cfg.kd) } else { (0.0, 0.0) };
-            assert_eq!(joint(&springs, j).spring(JointAxis::AngX as usize), (k, 0.5));
+            let (k, d) = if j % 2 == 0 {
+                (cfg.kp, cfg.kd)
+            } else {
+                (0.0, 0.0)
+            };
+            assert_eq!(
+                joint(&springs, j).spring(JointAxis::AngX as usize),
+                (k, 0.5)
+            );
             assert_eq!(springs.multibody().damping()[springs.joint_dof[j]], d);
             assert!(joint(&springs, j).data.motor_axes.is_empty());
         }

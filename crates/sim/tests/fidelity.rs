@@ -146,7 +146,10 @@ fn implicit_pd_does_not_chatter_at_10_ms() {
         assert!(s.velocity_reversals <= 2, "{pd_mode:?}: {s:?}");
         assert!(s.overshoot_rad < 0.03, "{pd_mode:?}: {s:?}");
         assert!(s.final_error_rad < 0.01, "{pd_mode:?}: {s:?}");
-        assert!(s.max_deviation_rad(&reference().calf_step) < 0.08, "{pd_mode:?}");
+        assert!(
+            s.max_deviation_rad(&reference().calf_step) < 0.08,
+            "{pd_mode:?}"
+        );
     }
 }
 

@@ -370,7 +370,9 @@ mod tests {
         assert!(c.label.contains("mass matrix") && c.label.contains("4 PGS"));
         let c = parse_candidate("2m", &model, &[]).unwrap();
         assert_eq!(c.cfg.pd_mode, PdMode::ImplicitMidpoint);
-        for bad in ["i", "0i", "2x", "2ii", "2is", "2:i", "2i:0", "2:1:0", "2:1:1:1"] {
+        for bad in [
+            "i", "0i", "2x", "2ii", "2is", "2:i", "2i:0", "2:1:0", "2:1:1:1",
+        ] {
             assert!(parse_candidate(bad, &model, &[]).is_err(), "{bad}");
         }
     }

@@ -44,6 +44,39 @@ pub struct SimCfg {
     pub joint_limits: bool,
     /// Magnitude of gravity along -z, m/s^2. Default 9.81.
     pub gravity_m_s2: f32,
+    /// How the PD law is discretised in time. Default [`PdMode::Explicit`].
+    pub pd_mode: PdMode,
+}
+
+/// Time discretisation of the joint PD law (see [`crate::Actuator`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PdMode {
+    /// The torque is computed from the joint state at the start of each physics step, clipped
+    /// by the torque-speed curve, and held over the step as an external torque (Isaac Lab's
+    /// explicit actuator). Damped only while `kd * dt_s * diag(M^-1)` stays below 1.
+    #[default]
+    Explicit,
+    /// The PD law is a Rapier multibody joint motor (force-based, so `kp` and `kd` keep their
+    /// N m/rad and N m s/rad meaning) solved in the velocity solve against the end-of-step
+    /// velocity: `tau = kp (q* - q - dt qd') - kd qd'` with `qd'` the new velocity, so it stays
+    /// damped at any step. The torque-speed clipping uses the limits at the start-of-step speed.
+    /// Needs `kp > 0`.
+    Implicit,
+    /// Backward Euler on the PD law through the whole multibody mass matrix: Rapier's implicit
+    /// joint spring (stiffness `kp`, rest at the target) and joint damping `kd`, integrated with
+    /// the free velocities, so the contacts are solved against the stiffened joints. Neither
+    /// can be bounded, so a joint whose explicit PD torque at the start of the step is outside
+    /// the torque-speed limits gets that limit as an external torque for the step instead.
+    /// Needs `kp > 0`.
+    ImplicitSpring,
+    /// As [`PdMode::ImplicitSpring`], but the spring pulls from the middle of the step's
+    /// motion, `q + dt qd' / 2`, not its end (Rapier's damping set to `kd - kp dt / 2`, which
+    /// with the spring's own `kp dt` gives `kd + kp dt / 2` on `qd'`): backward Euler's spring
+    /// damps by an extra `kp dt / 2` against the continuous law, the explicit law by `kp dt / 2`
+    /// too little; the midpoint spring has no such first-order error and stays unconditionally
+    /// stable. Needs `kp > 0`.
+    ImplicitMidpoint,
 }
 
 impl Default for SimCfg {
@@ -62,6 +95,7 @@ impl Default for SimCfg {
             ccd_substeps: 0,
             joint_limits: true,
             gravity_m_s2: 9.81,
+            pd_mode: PdMode::Explicit,
         }
     }
 }
@@ -107,6 +141,9 @@ impl SimCfg {
         if !non_negative(self.gravity_m_s2) {
             return bad("gravity_m_s2", "must be >= 0");
         }
+        if self.pd_mode != PdMode::Explicit && self.kp <= 0.0 {
+            return bad("kp", "must be > 0 with an implicit pd_mode");
+        }
         Ok(())
     }
 }
@@ -133,6 +170,11 @@ mod tests {
         assert_eq!((c.kp, c.decimation, c.kd), (30.0, 2, 0.5));
         let err = toml::from_str::<SimCfg>("kp = 30.0\nstiffness = 1.0").unwrap_err();
         assert!(err.to_string().contains("stiffness"), "{err}");
+        let c: SimCfg = toml::from_str("pd_mode = \"implicit\"").unwrap();
+        assert_eq!(
+            (c.pd_mode, SimCfg::default().pd_mode),
+            (PdMode::Implicit, PdMode::Explicit)
+        );
     }
 
     #[test]
@@ -147,5 +189,11 @@ mod tests {
             ..SimCfg::default()
         };
         assert!(c.validate().unwrap_err().to_string().contains("kd"));
+        let c = SimCfg {
+            kp: 0.0,
+            pd_mode: PdMode::Implicit,
+            ..SimCfg::default()
+        };
+        assert!(c.validate().unwrap_err().to_string().contains("kp"));
     }
 }

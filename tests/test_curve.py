@@ -48,3 +48,25 @@ def test_cli_reports_a_bad_file_as_a_usage_error(tmp_path, capsys):
         curve.main([str(tmp_path / "nope.csv"), "--out", str(tmp_path / "c.png")])
     assert e.value.code == 2
     assert "no such metrics file" in capsys.readouterr().err
+
+
+def test_smoothing_is_a_trailing_mean_that_skips_empty_cells():
+    nan = float("nan")
+    assert curve.smooth([1.0, 3.0, nan, 5.0], 2) == [1.0, 2.0, 3.0, 5.0]
+    assert curve.smooth([1.0, 2.0], 1) == [1.0, 2.0]
+    first = curve.smooth([nan, 4.0], 3)[0]
+    assert first != first  # nothing seen yet: NaN
+    with pytest.raises(curve.CurveError, match=">= 1"):
+        curve.smooth([1.0], 0)
+
+
+def test_runs_are_overlaid_and_labels_must_match_files(tmp_path):
+    rows = [[i, 6144 * i, 0.01 * i, 0.1, 0.0, 1.0] for i in range(1, 20)]
+    a = write_metrics((tmp_path / "a").mkdir() or tmp_path / "a" / "metrics.csv", rows)
+    b = write_metrics((tmp_path / "b").mkdir() or tmp_path / "b" / "metrics.csv", rows[:10])
+    out = curve.plot_curve([a, b], tmp_path / "ab.png", labels=["paper terms", "+approach"], window=5)
+    assert out.read_bytes()[:8] == PNG
+    with pytest.raises(curve.CurveError, match="1 labels for 2 metrics files"):
+        curve.plot_curve([a, b], tmp_path / "x.png", labels=["only one"])
+    assert curve.main([str(a), str(b), "--smooth", "3", "--out", str(tmp_path / "cli.png")]) == 0
+    assert (tmp_path / "cli.png").read_bytes()[:8] == PNG

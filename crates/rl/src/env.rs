@@ -10,7 +10,7 @@ use crate::reward::{RewardCtx, RewardTable};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use stairdog_sim::{ResetState, RobotModel, RobotState, StepStatus, World};
-use stairdog_terrain::Pose2;
+use stairdog_terrain::{Pose2, Projection};
 use std::sync::Arc;
 
 /// How an env runs episodes.
@@ -290,11 +290,18 @@ impl Env {
         rs.base_pos[2] += sh.cfg.task.spawn_clearance_m - gap;
         self.world.reset(&rs);
         // The approach terms difference these distances: start from the spawn actually used.
-        let [bx, by, _] = rs.base_pos;
-        self.prev_d_goal = (self.goal.x - bx).hypot(self.goal.y - by);
-        self.prev_d_path = (self.goal_s - t.centerline().project(bx, by).s).abs();
+        let (d_goal, d_path, _) = self.goal_distances(rs.base_pos[0], rs.base_pos[1]);
+        (self.prev_d_goal, self.prev_d_path) = (d_goal, d_path);
         self.last_action = [0.0; 12];
         self.acc.reset(sh.rewards.len(), rs.base_pos[2]);
+    }
+
+    /// From a base position: the horizontal distance to the goal, the distance along the
+    /// centerline to the goal's projection, and the base's projection on the centerline.
+    fn goal_distances(&self, x: f32, y: f32) -> (f32, f32, Projection) {
+        let proj = self.slot.terrain.centerline().project(x, y);
+        let d_goal = (self.goal.x - x).hypot(self.goal.y - y);
+        (d_goal, (self.goal_s - proj.s).abs(), proj)
     }
 
     /// Apply `action` for one control step, compute the reward and terminations, reset if the
@@ -325,13 +332,10 @@ impl Env {
             };
         }
         let s = self.world.state();
-        let t = &self.slot.terrain;
         let [bx, by, _] = s.base_pos;
         let yaw = yaw_of(s.base_quat);
-        let d_goal = (self.goal.x - bx).hypot(self.goal.y - by);
+        let (d_goal, d_path, proj) = self.goal_distances(bx, by);
         let yaw_err = wrap_angle(self.goal.yaw - yaw);
-        let proj = t.centerline().project(bx, by);
-        let d_path = (self.goal_s - proj.s).abs();
         let dt = cfg.step_dt_s();
         let in_goal = d_goal < cfg.task.goal_pos_tolerance_m
             && yaw_err.abs() < cfg.task.goal_yaw_tolerance_rad;

@@ -262,6 +262,11 @@ fn goal_approach_reward_telescopes_to_the_distance_covered() {
         }
     }
     let d1 = d_goal(&v);
+    // The check means something only if some robot moved (settling drifts them by centimetres).
+    assert!(
+        (0..n).any(|i| (d0[i] - d1[i]).abs() > 5e-3),
+        "no robot moved: {d0:?} -> {d1:?}"
+    );
     for i in 0..n {
         let covered = (d0[i] - d1[i]) as f64;
         assert!(

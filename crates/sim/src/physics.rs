@@ -222,6 +222,16 @@ impl Physics {
             .expect("the multibody exists")
     }
 
+    /// The robot's multibody, mutable, with the link index of every body (borrowed apart).
+    fn multibody_mut(&mut self) -> (&mut Multibody, &[usize]) {
+        let mb = self
+            .world
+            .multibody_joints
+            .get_multibody_mut(self.multibody)
+            .expect("the multibody exists");
+        (mb, &self.body_link)
+    }
+
     /// Joint positions (rad) and velocities (rad/s).
     pub fn read_joints(&self, q: &mut [f32; NUM_JOINTS], qd: &mut [f32; NUM_JOINTS]) {
         let mb = self.multibody();
@@ -267,18 +277,10 @@ impl Physics {
     /// Sets each joint motor's target and torque bound for the next physics step (worlds with
     /// [`PdMode::Implicit`] only: others have no motors, and this changes nothing there).
     pub fn set_drives(&mut self, drives: &[Drive; NUM_JOINTS]) {
-        let mb = self
-            .world
-            .multibody_joints
-            .get_multibody_mut(self.multibody)
-            .expect("the multibody exists");
+        let (mb, links) = self.multibody_mut();
         for (j, d) in drives.iter().enumerate() {
-            let data = &mut mb
-                .link_mut(self.body_link[j + 1])
-                .expect("joint link")
-                .joint
-                .data;
-            let motor = &mut data.motors[JointAxis::AngX as usize];
+            let joint = &mut mb.link_mut(links[j + 1]).expect("joint link").joint;
+            let motor = &mut joint.data.motors[JointAxis::AngX as usize];
             motor.target_pos = d.target_rad;
             motor.max_force = d.half_range_nm;
         }
@@ -287,15 +289,12 @@ impl Physics {
     /// Sets each joint's implicit spring (stiffness `kp`, rest angle) and damping `kd` for the next
     /// physics step, or neither where `springs` says off ([`PdMode::ImplicitSpring`]).
     pub fn set_springs(&mut self, springs: &[Spring; NUM_JOINTS], kp: f32, kd: f32) {
-        let mb = self
-            .world
-            .multibody_joints
-            .get_multibody_mut(self.multibody)
-            .expect("the multibody exists");
+        let joint_dof = self.joint_dof;
+        let (mb, links) = self.multibody_mut();
         for (j, s) in springs.iter().enumerate() {
             let (k, d) = if s.active { (kp, kd) } else { (0.0, 0.0) };
-            mb.damping_mut()[self.joint_dof[j]] = d;
-            mb.link_mut(self.body_link[j + 1])
+            mb.damping_mut()[joint_dof[j]] = d;
+            mb.link_mut(links[j + 1])
                 .expect("joint link")
                 .joint
                 .set_spring(JointAxis::AngX as usize, k, s.rest_rad);

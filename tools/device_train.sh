@@ -2,7 +2,7 @@
 # One training chunk on the GPU host (see docs/training.md): install the carried wheels, train
 # for a wall-clock budget (SIGINT at the end makes the trainer save and stop cleanly), export the
 # policy and copy the run's files to $OUT.
-#   BUDGET_S=500 CONFIG=configs/stage1_pyramid.toml RUN=stage1 NUM_ENVS=4096 [RESUME=1] tools/device_train.sh
+#   BUDGET_S=500 CONFIG=configs/stage1_pyramid.toml RUN=stage1 NUM_ENVS=4096 [RESUME=1] [INIT=policy.pt] tools/device_train.sh
 set -uo pipefail
 : "${BUDGET_S:=500}" "${CONFIG:=configs/stage1_pyramid.toml}" "${RUN:=stage1}" "${NUM_ENVS:=4096}" "${OUT:=out}"
 export PYTHONUNBUFFERED=1
@@ -17,6 +17,7 @@ if [ -x .carry/bench ] && [ -n "${BENCH:-}" ]; then
   .carry/bench env --envs 4096 --threads "$(nproc)" --steps 50 --terrain pyramid,spiral | tee "$OUT/bench_env.md"
 fi
 args=(--config "$CONFIG" --num-envs "$NUM_ENVS" --device "${DEVICE:-cuda}" --run-name "$RUN" --max-iterations "${MAX_ITERS:-100000}")
+if [ -n "${INIT:-}" ]; then args+=(--init-from "$INIT"); fi
 if [ -n "${RESUME:-}" ]; then args=(--resume "runs/$RUN" --num-envs "$NUM_ENVS" --device "${DEVICE:-cuda}" --max-iterations "${MAX_ITERS:-100000}"); fi
 timeout -s INT "$BUDGET_S" python -m stairdog.train "${args[@]}" 2>&1 | tr '\r' '\n' | grep -v '^\s*$' | awk 'NR % 10 == 1' | tee "$OUT/train.log"
 python -m stairdog.export "runs/$RUN" --out "$OUT/$RUN.onnx" 2>&1 | tail -3

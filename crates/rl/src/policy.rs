@@ -2,26 +2,36 @@
 //!
 //! An exported policy is an ONNX graph with one input `obs` `[batch, 521]` and one output
 //! `actions` `[batch, 12]` (float32, the deterministic mean action), and a sidecar JSON (the
-//! [`PolicyCard`]) that says how it was trained. The graph is parsed, typed with a symbolic batch
-//! dimension and optimised once; [`OnnxPolicy::act`] then runs any number of rows.
+//! [`PolicyCard`]) that says how it was trained. The graph is parsed once (its `Elu` fused into
+//! one op, see [`elu`]) and optimised into one plan per batch size of [`PLAN_ROWS`]: tract picks
+//! faster kernels for a concrete batch than for a symbolic one (`docs/perf.md`, "Policy
+//! inference"). [`OnnxPolicy::act`] runs any number of rows as pieces of those sizes, largest
+//! first.
 //!
 //! Determinism: [`OnnxPolicy::act_par`] cuts the batch into chunks of [`CHUNK_ROWS`] rows
 //! whatever the thread count, so each row is computed in the same chunk, at the same position,
 //! by the same kernels on every run.
 
 mod card;
+pub mod elu;
 
 pub use card::{CardSegment, PolicyCard};
 
 use rayon::prelude::*;
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use thiserror::Error;
 use tract_onnx::pb;
 use tract_onnx::prelude::*;
 
-/// Rows per inference call in [`OnnxPolicy::act_par`].
-pub const CHUNK_ROWS: usize = 64;
+/// Rows per chunk of [`OnnxPolicy::act_par`]: small, so that the few dozen envs of a short
+/// evaluation still give every thread work; per row, tract is as fast at 4 or 8 rows as at 64.
+pub const CHUNK_ROWS: usize = 8;
+
+/// Batch sizes with a plan of their own, largest first; the last must be 1 so that any number
+/// of rows can be run.
+pub const PLAN_ROWS: [usize; 3] = [CHUNK_ROWS, 4, 1];
 
 /// Key of the ONNX metadata entry holding the sidecar JSON (written by the exporter).
 pub const METADATA_KEY: &str = "stairdog_policy";
@@ -89,7 +99,8 @@ pub enum PolicyError {
 
 /// An ONNX policy, loaded and optimised once, shared read-only by all threads.
 pub struct OnnxPolicy {
-    plan: Arc<TypedRunnableModel>,
+    /// `(rows, plan for exactly that many rows)`, in the order of [`PLAN_ROWS`].
+    plans: Vec<(usize, Arc<TypedRunnableModel>)>,
     path: PathBuf,
     obs_dim: usize,
     action_dim: usize,
@@ -134,16 +145,9 @@ impl OnnxPolicy {
                 ),
             });
         }
-        let plan = (|| -> TractResult<Arc<TypedRunnableModel>> {
-            let mut model = tract_onnx::onnx().model_for_proto_model(&proto)?;
-            let batch = model.sym("batch");
-            model =
-                model.with_input_fact(0, f32::fact([batch.to_dim(), obs_dim.to_dim()]).into())?;
-            model.into_optimized()?.into_runnable()
-        })()
-        .map_err(|e| onnx_err(format!("{e:#}")))?;
+        let plans = plans(&proto, obs_dim).map_err(|e| onnx_err(format!("{e:#}")))?;
         let policy = OnnxPolicy {
-            plan,
+            plans,
             path,
             obs_dim,
             action_dim,
@@ -177,17 +181,37 @@ impl OnnxPolicy {
 
     /// Actions for a batch of observations, row-major `[n, obs_dim]` -> `[n, action_dim]`, on the
     /// calling thread.
+    ///
+    /// The rows go through the plans of [`PLAN_ROWS`] in pieces, largest first (20 rows: 8, 8,
+    /// 4), so a row's result depends only on the batch size and its place in it.
     pub fn act(&self, obs: &[f32], actions: &mut [f32]) -> Result<(), PolicyError> {
         let n = self.rows(obs, actions)?;
-        if n == 0 {
-            return Ok(());
+        let (d, a) = (self.obs_dim, self.action_dim);
+        let mut done = 0;
+        for (rows, plan) in &self.plans {
+            while n - done >= *rows {
+                let (o, end) = (&obs[done * d..(done + rows) * d], (done + rows) * a);
+                self.run_plan(plan, *rows, o, &mut actions[done * a..end])?;
+                done += rows;
+            }
         }
+        Ok(())
+    }
+
+    /// Run `plan`, typed for exactly `n` rows, on `obs` into `actions`.
+    fn run_plan(
+        &self,
+        plan: &Arc<TypedRunnableModel>,
+        n: usize,
+        obs: &[f32],
+        actions: &mut [f32],
+    ) -> Result<(), PolicyError> {
         let run_err = |e: TractError| PolicyError::Run {
             path: self.path.clone(),
             message: format!("{e:#}"),
         };
         let input = Tensor::from_shape(&[n, self.obs_dim], obs).map_err(run_err)?;
-        let out = self.plan.run(tvec!(input.into())).map_err(run_err)?;
+        let out = plan.run(tvec!(input.into())).map_err(run_err)?;
         let view = out[0].try_as_plain_ram().map_err(run_err)?;
         if view.shape() != [n, self.action_dim] {
             return Err(PolicyError::Signature {
@@ -229,6 +253,33 @@ impl OnnxPolicy {
         }
         Ok(n)
     }
+}
+
+/// One optimised plan per batch size of [`PLAN_ROWS`]: the graph (its `Elu` fused) is typed and
+/// decluttered once with a symbolic batch, then each size is substituted and optimised.
+fn plans(
+    proto: &pb::ModelProto,
+    obs_dim: usize,
+) -> TractResult<Vec<(usize, Arc<TypedRunnableModel>)>> {
+    let mut onnx = tract_onnx::onnx();
+    elu::register(&mut onnx);
+    let mut model = onnx.model_for_proto_model(proto)?;
+    let batch = model.sym("batch");
+    model = model.with_input_fact(0, f32::fact([batch.to_dim(), obs_dim.to_dim()]).into())?;
+    let typed = model.into_typed()?.into_decluttered()?;
+    PLAN_ROWS
+        .iter()
+        .map(|&rows| {
+            let subs = HashMap::from([(batch.clone(), rows.to_dim())]);
+            Ok((
+                rows,
+                typed
+                    .set_symbols(&subs)?
+                    .into_optimized()?
+                    .into_runnable()?,
+            ))
+        })
+        .collect()
 }
 
 /// `(obs_dim, action_dim)` from the graph's declared input `obs [batch, D]` (float32) and output
@@ -311,4 +362,109 @@ fn describe(dims: &[Option<&pb::tensor_shape_proto::dimension::Value>]) -> Strin
         })
         .collect();
     format!("[{}]", parts.join(", "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shipped policy: a real CNN + MLP graph with `Elu`s.
+    fn shipped() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../policies/stage1_pyramid.onnx")
+    }
+
+    /// `n` rows of fixed pseudo-random values in [-1, 1) (observations are of that order).
+    fn obs(n: usize, d: usize) -> Vec<f32> {
+        (0..n * d)
+            .map(|k| ((k * 2654435761usize) % 2000) as f32 / 1000.0 - 1.0)
+            .collect()
+    }
+
+    /// tract's own plan of the graph: `Elu` expanded, batch symbolic (the path before the
+    /// fused op and the concrete plans).
+    fn reference_plan(path: &Path, rows: Option<usize>) -> Arc<TypedRunnableModel> {
+        let mut model = tract_onnx::onnx().model_for_path(path).unwrap();
+        let batch = model.sym("batch");
+        model = model
+            .with_input_fact(0, f32::fact([batch.to_dim(), 521.to_dim()]).into())
+            .unwrap();
+        let mut typed = model.into_typed().unwrap().into_decluttered().unwrap();
+        if let Some(n) = rows {
+            typed = typed
+                .set_symbols(&HashMap::from([(batch, n.to_dim())]))
+                .unwrap();
+        }
+        typed.into_optimized().unwrap().into_runnable().unwrap()
+    }
+
+    fn run(plan: &Arc<TypedRunnableModel>, n: usize, obs: &[f32]) -> Vec<f32> {
+        let input = Tensor::from_shape(&[n, 521], obs).unwrap();
+        let out = plan.run(tvec!(input.into())).unwrap();
+        out[0]
+            .try_as_plain_ram()
+            .unwrap()
+            .as_slice::<f32>()
+            .unwrap()
+            .to_vec()
+    }
+
+    #[test]
+    fn fused_elu_equals_tracts_expansion_bit_for_bit() {
+        let p = OnnxPolicy::load(shipped()).unwrap();
+        let o = obs(CHUNK_ROWS, 521);
+        let want = run(
+            &reference_plan(&shipped(), Some(CHUNK_ROWS)),
+            CHUNK_ROWS,
+            &o,
+        );
+        let mut got = vec![0.0; CHUNK_ROWS * 12];
+        p.act(&o, &mut got).unwrap();
+        assert_eq!(got, want);
+    }
+
+    #[test]
+    fn full_and_remainder_chunks_match_single_rows_and_the_symbolic_plan() {
+        let p = OnnxPolicy::load(shipped()).unwrap();
+        let symbolic = reference_plan(&shipped(), None);
+        for n in [1, 3, 4, 8, 20, 37] {
+            let o = obs(n, 521);
+            let mut batch = vec![0.0; n * 12];
+            p.act(&o, &mut batch).unwrap();
+            let want = run(&symbolic, n, &o);
+            let mut worst = 0.0f32;
+            for r in 0..n {
+                let mut one = vec![0.0; 12];
+                p.act(&o[r * 521..(r + 1) * 521], &mut one).unwrap();
+                for k in 0..12 {
+                    let b = batch[r * 12 + k];
+                    worst = worst
+                        .max((b - one[k]).abs())
+                        .max((b - want[r * 12 + k]).abs());
+                }
+            }
+            assert!(worst < 1e-5, "{n} rows: worst difference {worst}");
+            assert!(batch.iter().any(|a| a.abs() > 0.05), "trivial output");
+        }
+    }
+
+    #[test]
+    fn act_par_is_bitwise_independent_of_threads() {
+        let p = OnnxPolicy::load(shipped()).unwrap();
+        let o = obs(45, 521);
+        let run_on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut a = vec![0.0; 45 * 12];
+            pool.install(|| p.act_par(&o, &mut a)).unwrap();
+            a
+        };
+        let one = run_on(1);
+        assert_eq!(one, run_on(2));
+        assert_eq!(one, run_on(3));
+        let mut seq = vec![0.0; 45 * 12];
+        p.act(&o, &mut seq).unwrap();
+        assert_eq!(one, seq, "act_par's chunks are act's pieces");
+    }
 }

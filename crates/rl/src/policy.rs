@@ -29,9 +29,11 @@ use tract_onnx::prelude::*;
 /// evaluation still give every thread work; per row, tract is as fast at 4 or 8 rows as at 64.
 pub const CHUNK_ROWS: usize = 8;
 
-/// Batch sizes with a plan of their own, largest first; the last must be 1 so that any number
-/// of rows can be run.
-pub const PLAN_ROWS: [usize; 3] = [CHUNK_ROWS, 4, 1];
+/// Batch sizes with a plan of their own, largest first. A leftover of fewer rows than the last
+/// is padded with zeros up to it: tract's 1-row kernels round differently from its batched ones,
+/// while the plans of these sizes give every row the same bits, so a row's action does not
+/// depend on how many envs share its batch.
+pub const PLAN_ROWS: [usize; 2] = [CHUNK_ROWS, 4];
 
 /// Key of the ONNX metadata entry holding the sidecar JSON (written by the exporter).
 pub const METADATA_KEY: &str = "stairdog_policy";
@@ -182,8 +184,8 @@ impl OnnxPolicy {
     /// Actions for a batch of observations, row-major `[n, obs_dim]` -> `[n, action_dim]`, on the
     /// calling thread.
     ///
-    /// The rows go through the plans of [`PLAN_ROWS`] in pieces, largest first (20 rows: 8, 8,
-    /// 4), so a row's result depends only on the batch size and its place in it.
+    /// The rows go through the plans of [`PLAN_ROWS`] in pieces, largest first (21 rows: 8, 8,
+    /// 4, then 1 padded to 4); every row gets the same bits whatever the batch it is in.
     pub fn act(&self, obs: &[f32], actions: &mut [f32]) -> Result<(), PolicyError> {
         let n = self.rows(obs, actions)?;
         let (d, a) = (self.obs_dim, self.action_dim);
@@ -195,6 +197,21 @@ impl OnnxPolicy {
                 done += rows;
             }
         }
+        if done < n {
+            self.run_padded(&obs[done * d..], &mut actions[done * a..])?;
+        }
+        Ok(())
+    }
+
+    /// Fewer rows than the smallest plan's: zero rows are appended up to its size and their
+    /// actions dropped.
+    fn run_padded(&self, obs: &[f32], actions: &mut [f32]) -> Result<(), PolicyError> {
+        let (rows, plan) = self.plans.last().expect("PLAN_ROWS is not empty");
+        let mut padded = vec![0.0; rows * self.obs_dim];
+        padded[..obs.len()].copy_from_slice(obs);
+        let mut out = vec![0.0; rows * self.action_dim];
+        self.run_plan(plan, *rows, &padded, &mut out)?;
+        actions.copy_from_slice(&out[..actions.len()]);
         Ok(())
     }
 
@@ -423,7 +440,7 @@ mod tests {
     }
 
     #[test]
-    fn full_and_remainder_chunks_match_single_rows_and_the_symbolic_plan() {
+    fn a_row_gets_the_same_bits_in_any_batch_and_matches_the_symbolic_plan() {
         let p = OnnxPolicy::load(shipped()).unwrap();
         let symbolic = reference_plan(&shipped(), None);
         for n in [1, 3, 4, 8, 20, 37] {
@@ -435,11 +452,13 @@ mod tests {
             for r in 0..n {
                 let mut one = vec![0.0; 12];
                 p.act(&o[r * 521..(r + 1) * 521], &mut one).unwrap();
+                assert_eq!(
+                    &batch[r * 12..(r + 1) * 12],
+                    &one[..],
+                    "{n} rows: row {r} differs from the same row alone"
+                );
                 for k in 0..12 {
-                    let b = batch[r * 12 + k];
-                    worst = worst
-                        .max((b - one[k]).abs())
-                        .max((b - want[r * 12 + k]).abs());
+                    worst = worst.max((batch[r * 12 + k] - want[r * 12 + k]).abs());
                 }
             }
             assert!(worst < 1e-5, "{n} rows: worst difference {worst}");

@@ -3,15 +3,14 @@
 # test levels x 3 stair types, one MCAP recording per cell), the stage comparison at level 3, the
 # paper's figures and one trajectory plot. Run from the repository root with the package installed
 # (`pip install -e '.[train]'`, or the venv of scripts/test):
-#   tools/make_results.sh            # everything (the full protocol takes minutes to tens of minutes)
+#   tools/make_results.sh            # everything (the full protocol: 6 min on 2 cores with the interim policy)
 #   EPISODES=20 tools/make_results.sh   # a quick look with fewer episodes per cell
 set -euo pipefail
 : "${EPISODES:=300}" "${OUT:=results}" "${RECORD:=1}" "${PY:=python}"
 cargo build --release --locked --bin eval
-target/release/eval --episodes "$EPISODES" --record "$RECORD" --out "$OUT/eval" --quiet | tee "$OUT.eval.md.tmp"
-target/release/eval --compare-stages --episodes "$EPISODES" --record 0 --out "$OUT/stages" --quiet | tee "$OUT.stages.md.tmp"
-mv "$OUT.eval.md.tmp" "$OUT/eval/table.md"
-mv "$OUT.stages.md.tmp" "$OUT/stages/table.md"
+mkdir -p "$OUT/eval" "$OUT/stages"
+target/release/eval --episodes "$EPISODES" --record "$RECORD" --out "$OUT/eval" --quiet | tee "$OUT/eval/table.md"
+target/release/eval --compare-stages --episodes "$EPISODES" --record 0 --out "$OUT/stages" --quiet | tee "$OUT/stages/table.md"
 "$PY" -m stairdog.analysis "$OUT/eval" --out "$OUT/figures"
 "$PY" -m stairdog.analysis "$OUT/stages" --out "$OUT/figures"
 if [ -f "$OUT/eval/mcap/straight_L3.mcap" ]; then

@@ -465,25 +465,4 @@ mod tests {
             assert!(batch.iter().any(|a| a.abs() > 0.05), "trivial output");
         }
     }
-
-    #[test]
-    fn act_par_is_bitwise_independent_of_threads() {
-        let p = OnnxPolicy::load(shipped()).unwrap();
-        let o = obs(45, 521);
-        let run_on = |threads: usize| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            let mut a = vec![0.0; 45 * 12];
-            pool.install(|| p.act_par(&o, &mut a)).unwrap();
-            a
-        };
-        let one = run_on(1);
-        assert_eq!(one, run_on(2));
-        assert_eq!(one, run_on(3));
-        let mut seq = vec![0.0; 45 * 12];
-        p.act(&o, &mut seq).unwrap();
-        assert_eq!(one, seq, "act_par's chunks are act's pieces");
-    }
 }

@@ -44,20 +44,29 @@ fn tract_matches_a_hand_computed_layer_for_any_batch() {
 #[test]
 fn chunked_parallel_inference_is_bitwise_independent_of_threads() {
     let dir = tmpdir("policy-par");
-    let p = OnnxPolicy::load(write_policy_with_card(&dir, "p", 0.05, &EnvCfg::default())).unwrap();
-    let obs = obs_batch(300, 521);
-    let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        let mut a = vec![0.0; 300 * 12];
-        pool.install(|| p.act_par(&obs, &mut a)).unwrap();
-        a
-    };
-    let one = run(1);
-    assert_eq!(one, run(2));
-    assert_eq!(one, run(3));
+    let synthetic = write_policy_with_card(&dir, "p", 0.05, &EnvCfg::default());
+    // The shipped policy: a real CNN + MLP with the fused `Elu`; 45 rows end in a padded leftover.
+    let shipped =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../policies/stage1_pyramid.onnx");
+    for (path, n) in [(synthetic, 300), (shipped, 45)] {
+        let p = OnnxPolicy::load(&path).unwrap();
+        let obs = obs_batch(n, 521);
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut a = vec![0.0; n * 12];
+            pool.install(|| p.act_par(&obs, &mut a)).unwrap();
+            a
+        };
+        let one = run(1);
+        assert_eq!(one, run(2));
+        assert_eq!(one, run(3));
+        let mut seq = vec![0.0; n * 12];
+        p.act(&obs, &mut seq).unwrap();
+        assert_eq!(one, seq, "act_par's chunks are act's pieces");
+    }
 }
 
 #[test]

@@ -79,7 +79,7 @@ fn us_per_row(
     batch: usize,
     rows: usize,
     repeats: usize,
-    mut infer: impl FnMut(&[f32], &mut [f32]) -> Result<(), Box<dyn Error>>,
+    infer: &dyn Fn(&[f32], &mut [f32]) -> Result<(), Box<dyn Error>>,
 ) -> Result<f64, Box<dyn Error>> {
     let slices = obs.len() / (batch * d);
     let calls = rows.div_ceil(batch).max(1);
@@ -123,28 +123,17 @@ pub fn run(args: &PolicyArgs) -> Result<(), Box<dyn Error>> {
     println!();
     println!("| call | batch | rows/s | us/row |");
     println!("|---|---:|---:|---:|");
+    let dims = (d, policy.action_dim());
     for &batch in &args.batches {
-        let us = us_per_row(
-            &obs,
-            (d, policy.action_dim()),
-            batch,
-            args.rows,
-            args.repeats,
-            |o, a| Ok(policy.act(o, a)?),
-        )?;
-        print_row("act", batch, us);
+        let time = |infer: &dyn Fn(&[f32], &mut [f32]) -> Result<(), Box<dyn Error>>| {
+            us_per_row(&obs, dims, batch, args.rows, args.repeats, infer)
+        };
+        print_row("act", batch, time(&|o, a| Ok(policy.act(o, a)?))?);
         for &threads in &args.threads {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(threads)
                 .build()?;
-            let us = us_per_row(
-                &obs,
-                (d, policy.action_dim()),
-                batch,
-                args.rows,
-                args.repeats,
-                |o, a| Ok(pool.install(|| policy.act_par(o, a))?),
-            )?;
+            let us = time(&|o, a| Ok(pool.install(|| policy.act_par(o, a))?))?;
             print_row(&format!("act_par, {threads} threads"), batch, us);
         }
     }

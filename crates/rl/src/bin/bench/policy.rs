@@ -71,6 +71,9 @@ fn observations(
     Ok(all)
 }
 
+/// One inference call: observations `[n, d]` -> actions `[n, a]`.
+type Infer<'a> = dyn Fn(&[f32], &mut [f32]) -> Result<(), Box<dyn Error>> + 'a;
+
 /// Median over `repeats` of the wall time per row of `infer` run on consecutive `batch`-row
 /// slices of `obs` (cycling) until `rows` rows are done, in microseconds.
 fn us_per_row(
@@ -79,7 +82,7 @@ fn us_per_row(
     batch: usize,
     rows: usize,
     repeats: usize,
-    infer: &dyn Fn(&[f32], &mut [f32]) -> Result<(), Box<dyn Error>>,
+    infer: &Infer<'_>,
 ) -> Result<f64, Box<dyn Error>> {
     let slices = obs.len() / (batch * d);
     let calls = rows.div_ceil(batch).max(1);
@@ -125,9 +128,8 @@ pub fn run(args: &PolicyArgs) -> Result<(), Box<dyn Error>> {
     println!("|---|---:|---:|---:|");
     let dims = (d, policy.action_dim());
     for &batch in &args.batches {
-        let time = |infer: &dyn Fn(&[f32], &mut [f32]) -> Result<(), Box<dyn Error>>| {
-            us_per_row(&obs, dims, batch, args.rows, args.repeats, infer)
-        };
+        let time =
+            |infer: &Infer<'_>| us_per_row(&obs, dims, batch, args.rows, args.repeats, infer);
         print_row("act", batch, time(&|o, a| Ok(policy.act(o, a)?))?);
         for &threads in &args.threads {
             let pool = rayon::ThreadPoolBuilder::new()

@@ -1,5 +1,7 @@
 //! Terrain curriculum (Rudin et al.): promote on success, demote on failure, and past the last
-//! level continue on a random level so earlier skills are not forgotten.
+//! level continue on a random level so earlier skills are not forgotten. What counts as a failure
+//! is configurable: any missed goal (the paper), a fall, or (Rudin et al.) a fall or an episode
+//! that covered too little of the way.
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -15,8 +17,13 @@ pub struct CurriculumCfg {
     /// Envs start on a uniform random level in `0..=max_init_level`. Default 3.
     pub max_init_level: usize,
     /// Demote after an episode that did not reach its goal (paper). When false, demote only
-    /// after a fall. Default true.
+    /// after a fall, or after an episode that closed less than `demote_below_progress` of its
+    /// start-to-goal distance. Default true.
     pub demote_on_failure: bool,
+    /// With `demote_on_failure = false`: an episode that misses its goal without falling still
+    /// demotes when it closed less than this fraction of its start-to-goal distance (Rudin et al.
+    /// demote below one half of the way). 0 demotes only falls. Unitless, in [0, 1]. Default 0.
+    pub demote_below_progress: f32,
 }
 
 impl Default for CurriculumCfg {
@@ -26,17 +33,21 @@ impl Default for CurriculumCfg {
             num_levels: 10,
             max_init_level: 3,
             demote_on_failure: true,
+            demote_below_progress: 0.0,
         }
     }
 }
 
 /// How an episode ended, as far as the curriculum cares.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Outcome {
     /// Reached the goal position with the commanded yaw.
     pub success: bool,
     /// Ended in a fall.
     pub fell: bool,
+    /// Fraction of the start-to-goal distance closed by the episode's end: 1 - d_end / d_start
+    /// (negative if the robot ended farther away than it started).
+    pub progress: f32,
 }
 
 impl CurriculumCfg {
@@ -62,7 +73,10 @@ impl CurriculumCfg {
             } else {
                 level + 1
             }
-        } else if outcome.fell || self.demote_on_failure {
+        } else if outcome.fell
+            || self.demote_on_failure
+            || outcome.progress < self.demote_below_progress
+        {
             level.saturating_sub(1)
         } else {
             level
@@ -79,14 +93,17 @@ mod tests {
     const WIN: Outcome = Outcome {
         success: true,
         fell: false,
+        progress: 1.0,
     };
     const LOSE: Outcome = Outcome {
         success: false,
         fell: false,
+        progress: 0.3,
     };
     const FALL: Outcome = Outcome {
         success: false,
         fell: true,
+        progress: 0.9,
     };
 
     #[test]
@@ -102,6 +119,31 @@ mod tests {
         };
         assert_eq!(keep.next_level(4, LOSE, &mut r), 4);
         assert_eq!(keep.next_level(4, FALL, &mut r), 3);
+    }
+
+    #[test]
+    fn with_a_progress_bar_only_misses_short_of_it_demote() {
+        let c = CurriculumCfg {
+            demote_on_failure: false,
+            demote_below_progress: 0.5,
+            ..CurriculumCfg::default()
+        };
+        let mut r = ChaCha8Rng::seed_from_u64(4);
+        let miss = |progress| Outcome {
+            success: false,
+            fell: false,
+            progress,
+        };
+        assert_eq!(c.next_level(4, miss(0.3), &mut r), 3);
+        assert_eq!(c.next_level(4, miss(-0.2), &mut r), 3);
+        assert_eq!(c.next_level(4, miss(0.5), &mut r), 4);
+        assert_eq!(c.next_level(4, miss(0.8), &mut r), 4);
+        assert_eq!(
+            c.next_level(4, FALL, &mut r),
+            3,
+            "a fall demotes however far it got"
+        );
+        assert_eq!(c.next_level(4, WIN, &mut r), 5);
     }
 
     #[test]

@@ -150,6 +150,8 @@ pub struct Env {
     goal_s: f32,
     /// Horizontal distance to the goal after the last step (or at the reset), m.
     prev_d_goal: f32,
+    /// Distance to the goal at the episode's start, m (the curriculum's progress measure).
+    start_d_goal: f32,
     /// Along-centerline distance to the goal after the last step (or at the reset), m.
     prev_d_path: f32,
     last_action: [f32; 12],
@@ -200,6 +202,7 @@ impl Env {
             },
             goal_s: 0.0,
             prev_d_goal: 0.0,
+            start_d_goal: 0.0,
             prev_d_path: 0.0,
             last_action: [0.0; 12],
             acc: EpisodeAccum::default(),
@@ -292,6 +295,7 @@ impl Env {
         // The approach terms difference these distances: start from the spawn actually used.
         let (d_goal, d_path, _) = self.goal_distances(rs.base_pos[0], rs.base_pos[1]);
         (self.prev_d_goal, self.prev_d_path) = (d_goal, d_path);
+        self.start_d_goal = d_goal;
         self.last_action = [0.0; 12];
         self.acc.reset(sh.rewards.len(), rs.base_pos[2]);
     }
@@ -421,6 +425,7 @@ impl Env {
             let outcome = Outcome {
                 success: stats.success,
                 fell: reason == EndReason::Fall,
+                progress: 1.0 - pos_error_m / self.start_d_goal.max(1e-3),
             };
             self.level = sh
                 .cfg

@@ -160,6 +160,23 @@ mod tests {
     }
 
     #[test]
+    fn a_progress_bar_outside_zero_to_one_is_an_error_naming_the_key() {
+        let e = load_config_str(
+            "[curriculum]\ndemote_below_progress = 1.5\n",
+            Path::new("."),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("curriculum.demote_below_progress"), "{e}");
+        let ok = load_config_str(
+            "[curriculum]\ndemote_on_failure = false\ndemote_below_progress = 0.5\n",
+            Path::new("."),
+        )
+        .unwrap();
+        assert_eq!(ok.curriculum.demote_below_progress, 0.5);
+    }
+
+    #[test]
     fn base_cycle_is_detected() {
         let d = tmpdir("cycle");
         write(&d, "a.toml", "base = \"b.toml\"\n");

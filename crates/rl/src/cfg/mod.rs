@@ -66,6 +66,12 @@ impl EnvCfg {
                 "curriculum.num_levels must be >= 1".into(),
             ));
         }
+        let bar = self.curriculum.demote_below_progress;
+        if !(0.0..=1.0).contains(&bar) {
+            return Err(ConfigError::Invalid(format!(
+                "curriculum.demote_below_progress = {bar} must be in [0, 1]"
+            )));
+        }
         RewardTable::new(&self.reward)?;
         Ok(())
     }

@@ -61,6 +61,7 @@ class FakeVecEnv:
         self.height_map_shape = (1, 21, 21)
         self.step_dt = 0.02
         self.max_episode_length = self.default_max_episode_length
+        self.num_levels = NUM_LEVELS
         self.action_scale = 0.25
         self.default_joint_pos = np.array([0.0, 0.8, -1.5] * 4, dtype=np.float32)
         self.joint_names = list(JOINTS)
@@ -127,6 +128,7 @@ class FakeVecEnv:
         terminated[:] = self._rng.random(n) < p_fall
         truncated[:] = (self._t >= self.max_episode_length) & ~terminated
         done = terminated | truncated
+        played = self._levels.copy()
         episode = self._episode_means(done, terminated, truncated)
         self._reset_envs(done)
         self._write_obs(obs)
@@ -134,6 +136,9 @@ class FakeVecEnv:
             "episode": episode,
             "curriculum/mean_level": float(self._levels.mean()),
             "curriculum/level_hist": np.bincount(self._levels, minlength=NUM_LEVELS).astype(np.int64),
+            "curriculum/ended_by_level": np.bincount(played[done], minlength=NUM_LEVELS).astype(np.int64),
+            "curriculum/success_by_level": np.zeros(NUM_LEVELS, dtype=np.int64),
+            "curriculum/fall_by_level": np.bincount(played[terminated], minlength=NUM_LEVELS).astype(np.int64),
             "non_finite_resets": self.non_finite_resets,
         }
 

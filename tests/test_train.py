@@ -54,6 +54,16 @@ def test_tiny_run_writes_a_complete_run_directory(tiny_config, make_env, tmp_pat
         assert all(finite(r[c]) == ended for c in per_episode), r
     if ENV_BACKEND == "fake":  # its 20-step episodes end within every 24-step rollout
         assert all(float(r["episode/count"]) > 0 for r in table)
+    # Per-level columns: every ended episode is filed under one level; rates only where some ended.
+    levels = make_env(str(tiny_config), 1).num_levels
+    for r in table:
+        ended = [float(r[f"curriculum/ended_level_{lv}"] or 0) for lv in range(levels)]
+        assert sum(ended) == float(r["episode/count"]), r
+        for lv, n in enumerate(ended):
+            for what in ("success", "fall"):
+                cell = r[f"curriculum/{what}_level_{lv}"]
+                assert (cell != "") == (n > 0), (lv, what, r)
+                assert cell == "" or 0.0 <= float(cell) <= 1.0
 
     path, ckpt = load_checkpoint(run)
     assert path == run / "checkpoints" / "latest.pt"
@@ -100,6 +110,17 @@ def test_resume_continues_and_drops_csv_rows_after_the_checkpoint(tmp_path, make
     assert load_checkpoint(run)[1]["iteration"] == 4
     assert len((run / "command.txt").read_text().splitlines()) == 2  # start + resume
     assert saved_lr > 0
+
+
+def test_a_csv_from_before_columns_were_added_resumes_with_them_empty(tmp_path):
+    path = tmp_path / "metrics.csv"
+    path.write_text("iteration,a\n1,0.5\n2,0.7\n3,0.9\n")
+    log = runs.CsvLog(path, ["iteration", "a", "b"], keep_through=2)
+    log.append({"iteration": 3, "a": 1.0, "b": 2.0})
+    log.close()
+    assert path.read_text().splitlines() == ["iteration,a,b", "1,0.5,", "2,0.7,", "3,1.0,2.0"]
+    with pytest.raises(runs.RunError, match="columns that differ"):
+        runs.CsvLog(path, ["iteration", "b"], keep_through=3)
 
 
 def test_resume_restores_weights_and_optimizer(tiny_config, make_env, tmp_path):

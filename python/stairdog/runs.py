@@ -226,7 +226,8 @@ class CsvLog:
     """`metrics.csv`: a header, then one row per completed iteration, flushed per row.
 
     Opened for a resumed run (`keep_through=N`), rows after iteration N are dropped first (they
-    belong to iterations whose checkpoint was never written), and the header must be unchanged.
+    belong to iterations whose checkpoint was never written), and the header must be unchanged,
+    or a prefix of this run's columns (columns added since are left empty in the old rows).
     """
 
     def __init__(self, path: Path, columns: list[str], keep_through: int | None = None) -> None:
@@ -248,6 +249,11 @@ class CsvLog:
         if not rows:
             return
         header, body = rows[0], rows[1:]
+        if header != self.columns and self.columns[: len(header)] == header:
+            # A run started before columns were appended (e.g. the per-level curriculum
+            # columns): its rows get empty cells for them.
+            body = [r + [""] * (len(self.columns) - len(header)) for r in body]
+            header = list(self.columns)
         if header != self.columns:
             raise RunError(
                 f"{self.path} has columns that differ from this run's (were reward terms changed?); "

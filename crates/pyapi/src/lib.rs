@@ -160,6 +160,11 @@ impl VecEnv {
     fn reward_terms(&self) -> Vec<&'static str> {
         self.inner.shared().rewards.names().to_vec()
     }
+    /// Number of curriculum levels (the length of the per-level info arrays).
+    #[getter]
+    fn num_levels(&self) -> usize {
+        self.inner.shared().bank.num_levels()
+    }
     #[getter]
     fn config_toml(&self) -> &str {
         &self.config_toml
@@ -286,8 +291,15 @@ fn info_dict<'py>(
     let d = PyDict::new(py);
     d.set_item("episode", ep)?;
     d.set_item("curriculum/mean_level", info.mean_level)?;
-    let hist: Vec<i64> = info.level_hist.iter().map(|&x| x as i64).collect();
-    d.set_item("curriculum/level_hist", PyArray1::from_vec(py, hist))?;
+    for (key, counts) in [
+        ("curriculum/level_hist", &info.level_hist),
+        ("curriculum/ended_by_level", &info.ended_by_level),
+        ("curriculum/success_by_level", &info.success_by_level),
+        ("curriculum/fall_by_level", &info.fall_by_level),
+    ] {
+        let v: Vec<i64> = counts.iter().map(|&x| x as i64).collect();
+        d.set_item(key, PyArray1::from_vec(py, v))?;
+    }
     d.set_item("non_finite_resets", info.non_finite_resets)?;
     Ok(d)
 }

@@ -28,6 +28,13 @@ pub struct StepInfo {
     pub mean_level: f32,
     /// Envs per level.
     pub level_hist: Vec<u64>,
+    /// Episodes that ended in this step, by the level they were played on (non-finite resets
+    /// excluded).
+    pub ended_by_level: Vec<u64>,
+    /// Of those, the ones that reached the goal.
+    pub success_by_level: Vec<u64>,
+    /// Of those, the ones that ended in a fall.
+    pub fall_by_level: Vec<u64>,
     /// Non-finite resets since creation, all envs.
     pub non_finite_resets: u64,
 }
@@ -222,13 +229,20 @@ impl VecEnv {
 
     fn info(&self) -> StepInfo {
         let n_terms = self.shared.rewards.len();
+        let levels = self.shared.bank.num_levels();
         let mut info = StepInfo {
             term_means: vec![0.0; n_terms],
-            level_hist: vec![0; self.shared.bank.num_levels()],
+            level_hist: vec![0; levels],
+            ended_by_level: vec![0; levels],
+            success_by_level: vec![0; levels],
+            fall_by_level: vec![0; levels],
             ..Default::default()
         };
         for ep in self.finished().filter(|e| e.reason != EndReason::NonFinite) {
             info.count += 1;
+            info.ended_by_level[ep.level] += 1;
+            info.success_by_level[ep.level] += ep.success as u64;
+            info.fall_by_level[ep.level] += (ep.reason == EndReason::Fall) as u64;
             for (m, s) in info.term_means.iter_mut().zip(&ep.term_sums) {
                 *m += s;
             }

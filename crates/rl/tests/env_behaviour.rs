@@ -129,6 +129,7 @@ fn a_fall_terminates_and_the_episode_limit_times_out() {
     v.reset(&mut b.obs).unwrap();
     let a = vec![0.0f32; 36];
     for step in 1..=10 {
+        let levels_played: Vec<usize> = v.envs().iter().map(|e| e.level()).collect();
         let info = v
             .step(&a, &mut b.obs, &mut b.rew, &mut b.term, &mut b.trunc)
             .unwrap();
@@ -138,6 +139,18 @@ fn a_fall_terminates_and_the_episode_limit_times_out() {
             assert_eq!(info.count, 3);
             assert!((info.timeout - 1.0).abs() < 1e-6 && info.fall == 0.0);
             assert!((info.length_s - 0.2).abs() < 1e-5);
+            // The per-level counts file each ended episode under the level it was played on.
+            let mut expected = vec![0u64; info.ended_by_level.len()];
+            levels_played.iter().for_each(|&l| expected[l] += 1);
+            assert_eq!(info.ended_by_level, expected);
+            assert!(
+                info.success_by_level
+                    .iter()
+                    .chain(&info.fall_by_level)
+                    .all(|&c| c == 0)
+            );
+        } else {
+            assert!(info.ended_by_level.iter().all(|&c| c == 0));
         }
     }
     // Fall: any tilt beyond a (tiny) limit ends the episode as a termination, not a time-out.
@@ -157,6 +170,9 @@ fn a_fall_terminates_and_the_episode_limit_times_out() {
         assert!(b.term.iter().zip(&b.trunc).all(|(a, b)| !(a & b)));
         if b.term.iter().any(|&t| t) {
             assert!(info.fall > 0.0);
+            let falls = b.term.iter().filter(|&&t| t).count() as u64;
+            assert_eq!(info.fall_by_level.iter().sum::<u64>(), falls);
+            assert_eq!(info.ended_by_level.iter().sum::<u64>(), info.count as u64);
             fell = true;
             break;
         }

@@ -6,8 +6,6 @@ from __future__ import annotations
 
 import ast
 import importlib
-import importlib.metadata
-import importlib.util
 import types
 from pathlib import Path
 
@@ -19,39 +17,18 @@ STUB = Path(__file__).resolve().parents[1] / "python" / "stairdog" / "_native.py
 TREE = ast.parse(STUB.read_text(), filename=str(STUB))
 STUB_CLASSES = {node.name: node for node in TREE.body if isinstance(node, ast.ClassDef)}
 
-# Getters declared in the source (and so in the stub) but missing from extensions built before
-# they were added: each is checked by its own test, which skips while the installed build lacks it.
-NEWER_GETTERS = [("VecEnv", "num_levels")]
-
 
 def is_dunder(name: str) -> bool:
     return name.startswith("__") and name.endswith("__")
 
 
-def load_native() -> types.ModuleType:
-    """The built `stairdog._native`: beside the checkout's package (an editable install), else the
-    installed wheel's, which the checkout's package (first on sys.path, see conftest) hides."""
+@pytest.fixture(scope="module")
+def native() -> types.ModuleType:
+    """The built `stairdog._native` (scripts/test builds it into the checkout with `pip install -e`)."""
     try:
         return importlib.import_module("stairdog._native")
     except ModuleNotFoundError:
-        pass
-    try:
-        files = importlib.metadata.files("stairdog") or []
-    except importlib.metadata.PackageNotFoundError:
-        files = []
-    for f in files:
-        if f.parent.name == "stairdog" and f.name.startswith("_native.") and f.suffix in {".so", ".pyd"}:
-            spec = importlib.util.spec_from_file_location("stairdog._native", f.locate())
-            assert spec is not None and spec.loader is not None
-            module = importlib.util.module_from_spec(spec)
-            spec.loader.exec_module(module)  # not put in sys.modules: other tests import as they would
-            return module
-    pytest.fail("stairdog._native is not built: build it with `pip install -e .` (scripts/test does)")
-
-
-@pytest.fixture(scope="module")
-def native() -> types.ModuleType:
-    return load_native()
+        pytest.fail("stairdog._native is not built: build it with `pip install -e .` (scripts/test does)")
 
 
 def declared(body: list[ast.stmt]) -> dict[str, ast.stmt]:
@@ -69,11 +46,6 @@ def declared(body: list[ast.stmt]) -> dict[str, ast.stmt]:
 
 def public(names) -> set[str]:
     return {n for n in names if not is_dunder(n)}
-
-
-def not_built(cls_name: str, runtime_cls: type) -> set[str]:
-    """Names of NEWER_GETTERS that this build of `cls_name` lacks."""
-    return {n for c, n in NEWER_GETTERS if c == cls_name and not hasattr(runtime_cls, n)}
 
 
 def is_property(node: ast.stmt) -> bool:
@@ -112,26 +84,15 @@ def test_module_names_match(native):
 @pytest.mark.parametrize("cls_name", sorted(STUB_CLASSES))
 def test_class_names_match(native, cls_name):
     runtime_cls = getattr(native, cls_name)
-    stub_names = public(declared(STUB_CLASSES[cls_name].body)) - not_built(cls_name, runtime_cls)
+    stub_names = public(declared(STUB_CLASSES[cls_name].body))
     assert stub_names == public(dir(runtime_cls))
-
-
-@pytest.mark.parametrize(("cls_name", "name"), NEWER_GETTERS)
-def test_newer_getter_is_declared_and_built(native, cls_name, name):
-    members = declared(STUB_CLASSES[cls_name].body)
-    assert name in members and is_property(members[name]), f"the stub lacks the getter {cls_name}.{name}"
-    if not hasattr(getattr(native, cls_name), name):
-        pytest.skip(
-            f"the installed extension ({native.__file__}) was built before {cls_name}.{name} was added: "
-            "rebuild it (`pip install -e .`) to check the stub's entry against it"
-        )
 
 
 @pytest.mark.parametrize("cls_name", sorted(STUB_CLASSES))
 def test_getters_are_properties_and_methods_are_methods(native, cls_name):
     runtime_cls = getattr(native, cls_name)
     members = declared(STUB_CLASSES[cls_name].body)
-    for name in public(members) - not_built(cls_name, runtime_cls):
+    for name in public(members):
         runtime = runtime_cls.__dict__.get(name)
         if is_property(members[name]):
             assert isinstance(runtime, types.GetSetDescriptorType), f"{cls_name}.{name} is no getter"
@@ -147,7 +108,7 @@ def test_signatures_match_text_signatures(native, cls_name):
     assert isinstance(ctor, ast.FunctionDef), f"the stub gives {cls_name} no constructor"
     # (stub node, runtime text signature, whether the stub's first parameter is absent there)
     pairs = [(ctor, runtime_cls.__text_signature__, True)]
-    for name in public(members) - not_built(cls_name, runtime_cls):
+    for name in public(members):
         if not is_property(members[name]):
             method = getattr(runtime_cls, name, None)
             pairs.append((members[name], getattr(method, "__text_signature__", None), False))

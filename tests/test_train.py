@@ -42,7 +42,8 @@ def test_tiny_run_writes_a_complete_run_directory(tiny_config, make_env, tmp_pat
     table = rows(run)
     assert [int(r["iteration"]) for r in table] == [1, 2]
     assert [int(r["env_steps"]) for r in table] == [16 * 24, 2 * 16 * 24]
-    terms = make_env(str(tiny_config), 1).reward_terms
+    probe = make_env(str(tiny_config), 1)
+    terms = probe.reward_terms
     always = ["perf/env_steps_per_s", "losses/value", "losses/surrogate", "losses/learning_rate",
               "losses/action_std", "curriculum/mean_level", "episode/step_reward"]
     per_episode = ["episode/length_s", "episode/success", "episode/fall", "episode/timeout",
@@ -55,7 +56,7 @@ def test_tiny_run_writes_a_complete_run_directory(tiny_config, make_env, tmp_pat
     if ENV_BACKEND == "fake":  # its 20-step episodes end within every 24-step rollout
         assert all(float(r["episode/count"]) > 0 for r in table)
     # Per-level columns: every ended episode is filed under one level; rates only where some ended.
-    levels = make_env(str(tiny_config), 1).num_levels
+    levels = probe.num_levels
     for r in table:
         ended = [float(r[f"curriculum/ended_level_{lv}"] or 0) for lv in range(levels)]
         assert sum(ended) == float(r["episode/count"]), r

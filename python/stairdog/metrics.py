@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
 import torch
 
 BASE_COLUMNS = [
@@ -43,10 +44,14 @@ TAIL_COLUMNS = [
 """CSV columns after the reward terms."""
 
 
+LEVEL_COUNTS = ("ended", "success", "fall")
+"""The env's per-level episode counts (`info["curriculum/<what>_by_level"]`)."""
+
+
 def level_columns(num_levels: int) -> list[str]:
     """Per-level columns: episodes that ended on each level during the rollout, and the fractions
     of them that reached the goal and that fell (empty when none ended there)."""
-    return [f"curriculum/{what}_level_{level}" for what in ("ended", "success", "fall") for level in range(num_levels)]
+    return [f"curriculum/{what}_level_{level}" for what in LEVEL_COUNTS for level in range(num_levels)]
 
 
 def csv_columns(reward_terms: list[str], num_levels: int = 0) -> list[str]:
@@ -73,7 +78,7 @@ class RolloutStats:
         self._steps = 0
         self._sums: dict[str, float] = {}
         self._count = 0
-        self._by_level: dict[str, list[int]] = {}
+        self._by_level: dict[str, np.ndarray] = {}
         self._last_info: dict[str, Any] = {}
 
     def add_step(self, rewards: torch.Tensor, dones: torch.Tensor, info: dict[str, Any]) -> None:
@@ -92,12 +97,9 @@ class RolloutStats:
                 if key != "count":
                     self._sums[key] = self._sums.get(key, 0.0) + float(value) * count
             self._count += count
-            for what in ("ended", "success", "fall"):
-                counts = info.get(f"curriculum/{what}_by_level")
-                if counts is not None:
-                    total = self._by_level.setdefault(what, [0] * len(counts))
-                    for level, n in enumerate(counts):
-                        total[level] += int(n)
+            for what in LEVEL_COUNTS:
+                counts = np.asarray(info[f"curriculum/{what}_by_level"], dtype=np.int64)
+                self._by_level[what] = self._by_level.get(what, 0) + counts
         self._last_info = info
 
     def finish(self) -> dict[str, float]:
@@ -120,12 +122,10 @@ class RolloutStats:
             total = sum(hist) or 1.0
             for level, n in enumerate(hist):
                 out[f"curriculum/level_{level}"] = n / total
-        ended = self._by_level.get("ended")
-        if ended is not None:
+        if self._by_level:
+            ended = self._by_level["ended"]
             for level, n in enumerate(ended):
                 out[f"curriculum/ended_level_{level}"] = float(n)
                 for what in ("success", "fall"):
-                    hits = self._by_level.get(what)
-                    if hits is not None:
-                        out[f"curriculum/{what}_level_{level}"] = hits[level] / n if n > 0 else math.nan
+                    out[f"curriculum/{what}_level_{level}"] = self._by_level[what][level] / n if n > 0 else math.nan
         return out

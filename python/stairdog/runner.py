@@ -169,7 +169,7 @@ class Trainer:
         from torch.utils.tensorboard import SummaryWriter
         from tqdm import tqdm
 
-        columns = csv_columns(self.facts["reward_terms"], int(getattr(self.env, "num_levels", 0)))
+        columns = csv_columns(self.facts["reward_terms"], int(self.env.num_levels))
         csv_log = CsvLog(self.run.metrics, columns, keep_through=self.iteration if self._resumed else None)
         writer = SummaryWriter(str(self.run.root), purge_step=self.iteration + 1 if self._resumed else None)
         bar = tqdm(

@@ -2,7 +2,7 @@
 //! the declared shapes; the observation's height samples are the terrain's exact heights; a fall
 //! is a termination and the episode limit a time-out; bad actions are refused with an error that
 //! names them; results do not depend on the thread count; the goal-approach reward telescopes
-//! to the distance covered.
+//! to the distance covered; the curriculum's progress bar sees how far an episode got.
 
 use stairdog_rl::geom::yaw_of;
 use stairdog_rl::obs::layout::GRID_SIDE;
@@ -178,6 +178,31 @@ fn a_fall_terminates_and_the_episode_limit_times_out() {
         }
     }
     assert!(fell, "a tilt limit of 1e-6 rad must terminate");
+}
+
+#[test]
+fn a_time_out_short_of_the_progress_bar_demotes_and_without_a_bar_keeps_its_level() {
+    // Standing still for 0.2 s closes almost none of the 1.5-3.5 m to the goal (progress ~0).
+    let level_after_one_episode = |bar: f32| {
+        let mut cfg = cfg_for(TerrainKind::Pyramid);
+        cfg.task.episode_length_s = 0.2;
+        cfg.task.random_first_episode_length = false;
+        cfg.curriculum.demote_on_failure = false;
+        cfg.curriculum.demote_below_progress = bar;
+        let mut v = VecEnv::new(cfg, 3, 1, 1).unwrap();
+        let mut b = bufs(&v);
+        v.reset(&mut b.obs).unwrap();
+        v.set_levels(&[5, 5, 5]).unwrap();
+        let a = vec![0.0f32; 36];
+        for _ in 0..10 {
+            v.step(&a, &mut b.obs, &mut b.rew, &mut b.term, &mut b.trunc)
+                .unwrap();
+        }
+        assert!(b.trunc.iter().all(|&t| t) && b.term.iter().all(|&t| !t));
+        v.envs().iter().map(|e| e.level()).collect::<Vec<_>>()
+    };
+    assert_eq!(level_after_one_episode(0.5), vec![4, 4, 4]);
+    assert_eq!(level_after_one_episode(0.0), vec![5, 5, 5]);
 }
 
 #[test]

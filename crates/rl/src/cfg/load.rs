@@ -160,7 +160,7 @@ mod tests {
     }
 
     #[test]
-    fn a_progress_bar_outside_zero_to_one_is_an_error_naming_the_key() {
+    fn a_progress_bar_outside_zero_to_one_or_without_its_switch_is_an_error_naming_the_keys() {
         let e = load_config_str(
             "[curriculum]\ndemote_below_progress = 1.5\n",
             Path::new("."),
@@ -168,6 +168,13 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("curriculum.demote_below_progress"), "{e}");
+        let ignored = load_config_str(
+            "[curriculum]\ndemote_below_progress = 0.5\n",
+            Path::new("."),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(ignored.contains("demote_on_failure"), "{ignored}");
         let ok = load_config_str(
             "[curriculum]\ndemote_on_failure = false\ndemote_below_progress = 0.5\n",
             Path::new("."),

@@ -72,6 +72,12 @@ impl EnvCfg {
                 "curriculum.demote_below_progress = {bar} must be in [0, 1]"
             )));
         }
+        if bar > 0.0 && self.curriculum.demote_on_failure {
+            return Err(ConfigError::Invalid(format!(
+                "curriculum.demote_below_progress = {bar} has no effect while \
+                 curriculum.demote_on_failure = true (every miss demotes): set it to false"
+            )));
+        }
         RewardTable::new(&self.reward)?;
         Ok(())
     }

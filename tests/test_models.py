@@ -1,8 +1,10 @@
 """The paper's actor-critic from rsl_rl's CNNModel: one shared CNN encoder (128 features), two MLPs
-of 128-128-64 with their own weights, and an optimizer that steps each parameter once."""
+of 128-128-64 with their own weights, an optimizer that steps each parameter once, and an encoder
+that runs once where actor and critic see the same observations."""
 
 from __future__ import annotations
 
+import contextlib
 import warnings
 
 import pytest
@@ -14,7 +16,7 @@ from conftest import STAGE1
 from fake_env import FakeVecEnv
 from stairdog.config import PpoCfg
 from stairdog.envs import HEIGHT_MAP, RslEnvAdapter
-from stairdog.models import build_actor, build_algorithm, rsl_train_cfg, unique_parameters
+from stairdog.models import ReusingCNN, SharedEncoderPPO, build_actor, build_algorithm, rsl_train_cfg, unique_parameters
 
 
 @pytest.fixture
@@ -95,3 +97,94 @@ def test_a_conv_stack_of_the_wrong_width_is_an_error():
         build_actor(PpoCfg(cnn_output_channels=[16, 32, 64]), 80, (1, 21, 21), 12)
     with pytest.raises(ValueError, match="cnn_kernel_sizes"):
         build_actor(PpoCfg(cnn_kernel_sizes=[5, 3]), 80, (1, 21, 21), 12)
+
+
+def one_iteration(reuse: bool, monkeypatch) -> tuple[dict[str, torch.Tensor], int]:
+    """A 4-step rollout and one update from seed 0; the weights after it and the reuse count."""
+    if not reuse:
+        monkeypatch.setattr(ReusingCNN, "reuse", lambda self: contextlib.nullcontext())
+    env = RslEnvAdapter(FakeVecEnv(str(STAGE1), 8), device="cpu")
+    torch.manual_seed(0)
+    alg = build_algorithm(env.get_observations(), env, PpoCfg(), num_steps_per_env=4, device="cpu")
+    obs = env.get_observations()
+    with torch.inference_mode():
+        for _ in range(4):
+            actions = alg.act(obs)
+            obs, rew, dones, extras = env.step(actions)
+            alg.process_env_step(obs, rew, dones, extras)
+        alg.compute_returns(obs)
+    alg.update()
+    monkeypatch.undo()
+    weights = {f"actor.{k}": v for k, v in alg.actor.state_dict().items()}
+    weights.update({f"critic.{k}": v for k, v in alg.critic.state_dict().items()})
+    return weights, alg.actor.cnns[HEIGHT_MAP].reused
+
+
+def test_reusing_the_encoder_output_trains_as_two_encoder_passes_would(monkeypatch):
+    reused_w, reused = one_iteration(True, monkeypatch)
+    plain_w, not_reused = one_iteration(False, monkeypatch)
+    cfg = PpoCfg()
+    assert not_reused == 0
+    assert reused == 4 + cfg.num_learning_epochs * cfg.num_mini_batches  # once per act, once per mini-batch
+    assert reused_w.keys() == plain_w.keys()
+    for k in plain_w:
+        assert torch.allclose(reused_w[k], plain_w[k], rtol=1e-4, atol=1e-6), k
+
+
+def test_the_encoder_starts_from_the_weights_rsl_rl_would_build_under_the_same_keys():
+    env = RslEnvAdapter(FakeVecEnv(str(STAGE1), 8), device="cpu")
+    torch.manual_seed(0)
+    ours = build_algorithm(env.get_observations(), env, PpoCfg(), num_steps_per_env=4, device="cpu")
+    torch.manual_seed(0)
+    with contextlib.redirect_stdout(None):
+        theirs = SharedEncoderPPO.construct_algorithm(env.get_observations(), env, rsl_train_cfg(PpoCfg(), 4), "cpu")
+    assert isinstance(ours.actor.cnns[HEIGHT_MAP], ReusingCNN)
+    assert not isinstance(theirs.actor.cnns[HEIGHT_MAP], ReusingCNN)
+    for model in ("actor", "critic"):
+        a, b = getattr(ours, model).state_dict(), getattr(theirs, model).state_dict()
+        assert a.keys() == b.keys()
+        assert all(torch.equal(a[k], b[k]) for k in a), model
+
+
+def test_the_encoder_reuses_an_output_only_in_scope_for_the_same_unchanged_input_and_weights():
+    torch.manual_seed(0)
+    cnn = ReusingCNN(input_dim=(21, 21), input_channels=1, output_channels=[4, 8], kernel_size=[3, 3], max_pool=[True, False])
+    x = torch.randn(3, 1, 21, 21)
+    first = cnn(x)
+    assert cnn(x) is not first and cnn.reused == 0  # no scope: every call computes
+    with cnn.reuse():
+        a = cnn(x)
+        assert cnn(x) is a and cnn.reused == 1
+        assert cnn(x.clone()) is not a  # another tensor with the same values
+        b = cnn(x)
+        x.add_(1.0)  # changed in place: torch bumps its version
+        c = cnn(x)
+        assert c is not b and not torch.equal(c, b)
+        with torch.no_grad():
+            cnn[0].weight.mul_(2.0)  # weights changed in place
+        d = cnn(x)
+        assert d is not c and not torch.equal(d, c)
+        with torch.no_grad():
+            assert cnn(x) is not d  # another grad mode
+    assert cnn._last is None  # the scope's end drops what it kept
+    e = cnn(x)
+    with cnn.reuse():
+        assert cnn(x) is not e  # nothing carried into a new scope
+
+
+def test_an_observation_buffer_rewritten_between_steps_is_encoded_afresh(alg_env):
+    # The adapter's buffers are rewritten through numpy, which torch cannot see; each act() is its
+    # own scope, so the second act() on the same TensorDict encodes the new heights.
+    alg, env = alg_env
+    obs = env.get_observations()
+    enc = alg.actor.cnns[HEIGHT_MAP]
+    with torch.inference_mode():
+        alg.act(obs)
+        before = alg.transition.values.clone()
+        env._slots[env._cur].obs_np[:, env.proprio_dim :] += 0.5
+        alg.act(obs)
+        after = alg.transition.values.clone()
+        fresh = alg.critic(obs)
+    assert enc.reused == 2
+    assert not torch.equal(before, after)
+    assert torch.equal(after, fresh)

@@ -2,12 +2,14 @@
 # One training chunk on the GPU host (see docs/training.md): install the carried wheels, train
 # for a wall-clock budget (SIGINT at the end makes the trainer save and stop cleanly), export the
 # policy and copy the run's files to $OUT.
-#   BUDGET_S=500 CONFIG=configs/stage1_pyramid.toml RUN=stage1 NUM_ENVS=4096 [RESUME=1] [INIT=policy.pt] tools/device_train.sh
+#   BUDGET_S=500 CONFIG=configs/stage1_pyramid.toml RUN=stage1 NUM_ENVS=4096 [RESUME=1] [INIT=policy.pt] [SOURCE_PY=1] tools/device_train.sh
 set -uo pipefail
 : "${BUDGET_S:=500}" "${CONFIG:=configs/stage1_pyramid.toml}" "${RUN:=stage1}" "${NUM_ENVS:=4096}" "${OUT:=out}"
 export PYTHONUNBUFFERED=1
 if [ -d .carry/wheels ]; then
   pip install -q --no-index --no-deps --target /tmp/site .carry/wheels/*.whl && export PYTHONPATH=/tmp/site
+  # SOURCE_PY=1: the checkout's Python package over the wheel's (a Python-only change needs no rebuild).
+  if [ -n "${SOURCE_PY:-}" ]; then cp -r python/stairdog/. /tmp/site/stairdog/; fi
 fi
 nvidia-smi -L 2>/dev/null; echo "cores: $(nproc)"
 python -c "import torch, rsl_rl, stairdog; print('torch', torch.__version__, 'cuda', torch.cuda.is_available())" || exit 1

@@ -6,7 +6,9 @@ share the encoder: with the algorithm option `share_cnn_encoders`, `PPO.construc
 the actor's `cnns` ModuleDict to the critic, so both run the same modules and the critic's value
 loss trains the encoder too. Each MLP (128-128-64) keeps its own weights, as the paper says.
 
-The one thing rsl_rl gets wrong with a shared encoder is fixed by `SharedEncoderPPO` below.
+The one thing rsl_rl gets wrong with a shared encoder is fixed by `SharedEncoderPPO` below, and
+the work it does twice with one (the encoder run once for the actor and once for the critic on the
+same observations) is done once (`ReusingCNN`).
 """
 
 from __future__ import annotations
@@ -14,12 +16,14 @@ from __future__ import annotations
 import contextlib
 import io
 import warnings
+from collections.abc import Iterator
 from itertools import chain
 from typing import Any
 
 import torch
 from rsl_rl.algorithms import PPO
 from rsl_rl.models import CNNModel
+from rsl_rl.modules import CNN
 from rsl_rl.utils import resolve_optimizer
 from tensordict import TensorDict
 from torch import nn
@@ -37,6 +41,61 @@ def unique_parameters(*modules: nn.Module) -> list[nn.Parameter]:
     for p in chain.from_iterable(m.parameters() for m in modules):
         seen.setdefault(id(p), p)
     return list(seen.values())
+
+
+class ReusingCNN(CNN):
+    """rsl_rl's CNN encoder that, inside a `reuse()` scope, answers a repeated call on the very same
+    input tensor with the output of the first call.
+
+    With a shared encoder rsl_rl's PPO runs it twice on the same observations: for the actor and
+    then for the critic, in `act` at every rollout step and in every mini-batch of `update`. Both
+    calls compute the same thing (same weights, same input), so the second one is skipped. In
+    `update` the one output then feeds both heads, and the backward pass sums the two heads'
+    gradients before it goes through the encoder once: the same gradient as two passes, up to
+    float rounding. The layers (and so the `state_dict` keys) are exactly `CNN`'s.
+
+    Outside a scope every call computes. Inside one, an output is reused only for the same tensor
+    object, unchanged since (its version counter, where it has one), with the same weights (their
+    version counters) and the same grad mode; the scope's end drops what it kept. A scope must not
+    span a change of the input made without torch knowing (numpy writes into shared memory, as the
+    env adapter's buffers get at every step): `SharedEncoderPPO` opens one per `act` and per
+    `update` only.
+    """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        """As `CNN.__init__`."""
+        super().__init__(*args, **kwargs)
+        self._reusing = False
+        self._last: tuple[torch.Tensor, tuple[Any, ...], torch.Tensor] | None = None
+        self.reused = 0
+        """How many calls were answered from the last output (for tests and profiling)."""
+
+    @contextlib.contextmanager
+    def reuse(self) -> Iterator[None]:
+        """A scope in which a repeated call on the same input reuses the last output."""
+        self._reusing, self._last = True, None
+        try:
+            yield
+        finally:
+            self._reusing, self._last = False, None
+
+    def _key(self, x: torch.Tensor) -> tuple[Any, ...]:
+        version = None if x.is_inference() else x._version
+        weights = tuple(p._version for p in self.parameters())
+        return (version, weights, torch.is_grad_enabled(), torch.is_inference_mode_enabled())
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """`CNN.forward`, or inside a scope the last output again for the same input."""
+        if not self._reusing:
+            return super().forward(x)
+        key = self._key(x)
+        last = self._last
+        if last is not None and last[0] is x and last[1] == key:
+            self.reused += 1
+            return last[2]
+        out = super().forward(x)
+        self._last = (x, key, out)
+        return out
 
 
 class SharedEncoderPPO(PPO):
@@ -61,6 +120,25 @@ class SharedEncoderPPO(PPO):
             super().__init__(actor, critic, storage, **kwargs)
         optimizer = kwargs.get("optimizer", "adam")
         self.optimizer = resolve_optimizer(optimizer)(unique_parameters(self.actor, self.critic), lr=self.learning_rate)
+
+    @contextlib.contextmanager
+    def _reuse_encoders(self) -> Iterator[None]:
+        """Open a `ReusingCNN.reuse` scope on each of the actor's encoders (the critic's, if shared)."""
+        with contextlib.ExitStack() as stack:
+            for cnn in getattr(self.actor, "cnns", {}).values():
+                if isinstance(cnn, ReusingCNN):
+                    stack.enter_context(cnn.reuse())
+            yield
+
+    def act(self, obs: TensorDict) -> torch.Tensor:
+        """rsl_rl's `act`; a shared encoder runs once for actor and critic."""
+        with self._reuse_encoders():
+            return super().act(obs)
+
+    def update(self) -> dict[str, float]:
+        """rsl_rl's `update`; a shared encoder runs once per mini-batch for actor and critic."""
+        with self._reuse_encoders():
+            return super().update()
 
 
 def cnn_cfg(ppo: PpoCfg) -> dict[str, Any]:
@@ -142,9 +220,34 @@ def check_encoder(model: CNNModel, ppo: PpoCfg) -> None:
         )
 
 
-def build_algorithm(obs: TensorDict, env: Any, ppo: PpoCfg, num_steps_per_env: int, device: str) -> SharedEncoderPPO:
-    """PPO with actor, critic and rollout storage, built by rsl_rl from our config."""
+def build_algorithm(
+    obs: TensorDict,
+    env: Any,
+    ppo: PpoCfg,
+    num_steps_per_env: int,
+    device: str,
+    reuse_encoder: bool = True,
+    channels_last: bool | None = None,
+) -> SharedEncoderPPO:
+    """PPO with actor, critic and rollout storage, built by rsl_rl from our config.
+
+    `reuse_encoder`: with a shared encoder, run it once where actor and critic see the same
+    observations (`ReusingCNN`). `channels_last`: keep the encoder's weights in the channels-last
+    layout; `None` means on CPU only, where it runs the convolutions and pooling faster (measured
+    in docs/perf.md, "End-to-end training"). Both change speed, not the computation; they are
+    arguments so that `python -m stairdog.bench_learner` can measure each against rsl_rl as is.
+    """
     cfg = rsl_train_cfg(ppo, num_steps_per_env)
+    if channels_last is None:
+        channels_last = torch.device(device).type == "cpu"
+    if ppo.share_cnn_encoder and (reuse_encoder or channels_last):
+        # Built here, where CNNModel would build its own first (same init, same RNG draws).
+        _, channels, height, width = obs[HEIGHT_MAP].shape
+        kind = ReusingCNN if reuse_encoder else CNN
+        cnn = kind(input_dim=(height, width), input_channels=channels, **cfg["actor"]["cnn_cfg"])
+        if channels_last:
+            cnn = cnn.to(memory_format=torch.channels_last)
+        cfg["actor"]["cnns"] = nn.ModuleDict({HEIGHT_MAP: cnn})
     # rsl_rl prints its models and obs sets while building; keep the console for our progress bar.
     with contextlib.redirect_stdout(io.StringIO()):
         alg = SharedEncoderPPO.construct_algorithm(obs, env, cfg, device)

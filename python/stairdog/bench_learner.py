@@ -1,0 +1,135 @@
+"""Where a training iteration's time goes, and what the learner's speed-ups buy.
+
+    python -m stairdog.bench_learner [--config policies/stage1_pyramid/cpu_stage1.toml]
+                                     [--num-envs 256] [--threads 2] [--device cpu|cuda]
+                                     [--iterations 3] [--warmup 1] [--variants all|ours] [--json]
+
+Each variant builds the env and the algorithm from the config (seed 0) and runs `--warmup`
+untimed, then `--iterations` timed iterations of what `python -m stairdog.train` does per
+iteration: a rollout of `num_steps_per_env` steps (policy, env step, storage) and one PPO update.
+It prints the median rollout and update times and the end-to-end env steps/s. The variants:
+rsl_rl's models as they are, then the shared encoder reused between actor and critic
+(`ReusingCNN`), the channels-last encoder layout, and both (what training uses on CPU).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import torch
+
+VARIANTS = {
+    "rsl_rl": {"reuse_encoder": False, "channels_last": False},
+    "reuse": {"reuse_encoder": True, "channels_last": False},
+    "channels_last": {"reuse_encoder": False, "channels_last": True},
+    "both": {"reuse_encoder": True, "channels_last": True},
+}
+"""Name -> `build_algorithm` keyword arguments."""
+
+
+@dataclass
+class VariantRun:
+    """One variant's medians over the timed iterations."""
+
+    variant: str
+    rollout_s: float
+    update_s: float
+    env_steps_per_s: float
+
+
+def run_variant(name: str, config: str, num_envs: int, threads: int, device: str, iterations: int, warmup: int) -> VariantRun:
+    """Time `iterations` rollout + update pairs of one variant (after `warmup` untimed ones)."""
+    from stairdog import VecEnv
+    from stairdog.config import load_config
+    from stairdog.envs import RslEnvAdapter
+    from stairdog.models import build_algorithm
+
+    cfg = load_config(config)
+    steps = cfg.runner.num_steps_per_env
+    env = RslEnvAdapter(VecEnv(str(cfg.path), num_envs, seed=0, threads=threads), device)
+    torch.manual_seed(0)
+    alg = build_algorithm(env.get_observations(), env, cfg.ppo, steps, device, **VARIANTS[name])
+    alg.train_mode()
+    obs = env.get_observations()
+    rollouts: list[float] = []
+    updates: list[float] = []
+    for i in range(warmup + iterations):
+        t0 = time.perf_counter()
+        with torch.inference_mode():
+            for _ in range(steps):
+                actions = alg.act(obs)
+                obs, rewards, dones, extras = env.step(actions)
+                alg.process_env_step(obs, rewards, dones, extras)
+            alg.compute_returns(obs)
+        _sync(device)
+        t1 = time.perf_counter()
+        alg.update()
+        _sync(device)
+        t2 = time.perf_counter()
+        if i >= warmup:
+            rollouts.append(t1 - t0)
+            updates.append(t2 - t1)
+    r, u = statistics.median(rollouts), statistics.median(updates)
+    return VariantRun(name, r, u, steps * num_envs / (r + u))
+
+
+def _sync(device: str) -> None:
+    if torch.device(device).type == "cuda":
+        torch.cuda.synchronize()
+
+
+def format_table(runs: list[VariantRun], args: argparse.Namespace) -> str:
+    """A markdown table, the first variant as the baseline of the speed-up column."""
+    base = runs[0].env_steps_per_s
+    lines = [
+        f"{args.num_envs} envs, {args.threads} env threads, {torch.get_num_threads()} torch threads, {args.device}, "
+        f"{args.config}; medians of {args.iterations} iterations",
+        "",
+        "| variant | rollout s | update s | env steps/s end to end | vs first |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for run in runs:
+        lines.append(
+            f"| {run.variant} | {run.rollout_s:.2f} | {run.update_s:.2f} | {run.env_steps_per_s:.0f} | "
+            f"{run.env_steps_per_s / base:.2f}x |"
+        )
+    return "\n".join(lines)
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog="python -m stairdog.bench_learner", description=__doc__.split("\n\n")[0])
+    p.add_argument("--config", default="policies/stage1_pyramid/cpu_stage1.toml", help="training config (TOML)")
+    p.add_argument("--num-envs", type=int, default=256, help="number of envs (default 256)")
+    p.add_argument("--threads", type=int, default=2, help="env threads (default 2)")
+    p.add_argument("--torch-threads", type=int, default=0, help="torch CPU threads (default: torch's choice)")
+    p.add_argument("--device", default="cpu", help="torch device of the learner (default cpu)")
+    p.add_argument("--iterations", type=int, default=3, help="timed iterations per variant (default 3)")
+    p.add_argument("--warmup", type=int, default=1, help="untimed iterations first (default 1)")
+    p.add_argument("--variants", choices=("all", "ours"), default="all", help="all four, or rsl_rl and both")
+    p.add_argument("--json", action="store_true", help="print one JSON list instead of the table")
+    args = p.parse_args(argv)
+    if args.num_envs < 1 or args.iterations < 1 or args.warmup < 0 or args.threads < 0:
+        p.error("--num-envs and --iterations must be >= 1, --warmup and --threads >= 0")
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    if args.torch_threads > 0:
+        torch.set_num_threads(args.torch_threads)
+    names = list(VARIANTS) if args.variants == "all" else ["rsl_rl", "both"]
+    runs: list[Any] = [
+        run_variant(n, args.config, args.num_envs, args.threads, args.device, args.iterations, args.warmup) for n in names
+    ]
+    print(json.dumps([asdict(r) for r in runs]) if args.json else format_table(runs, args))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

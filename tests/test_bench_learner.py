@@ -1,0 +1,48 @@
+"""`python -m stairdog.bench_learner`: each variant builds what it names, runs real iterations and
+reports positive times; bad arguments are refused."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import torch
+
+import stairdog.models as models
+from stairdog import bench_learner
+from stairdog.models import ReusingCNN
+
+pytest.importorskip("stairdog._native")
+
+
+def test_each_variant_runs_real_iterations_and_the_table_compares_them_with_the_first(capsys, monkeypatch):
+    built = []
+    orig = models.build_algorithm
+
+    def spy(*args, **kwargs):
+        alg = orig(*args, **kwargs)
+        enc = alg.actor.cnns["height_map"]
+        second_conv = [m for m in enc if isinstance(m, torch.nn.Conv2d)][1]  # the first has one input channel
+        built.append((isinstance(enc, ReusingCNN), second_conv.weight.is_contiguous(memory_format=torch.channels_last)))
+        return alg
+
+    monkeypatch.setattr(models, "build_algorithm", spy)
+    args = ["--num-envs", "4", "--threads", "1", "--iterations", "1", "--warmup", "0"]
+    assert bench_learner.main([*args, "--json"]) == 0
+    runs = json.loads(capsys.readouterr().out)
+    assert [r["variant"] for r in runs] == ["rsl_rl", "reuse", "channels_last", "both"]
+    assert built == [(False, False), (True, False), (False, True), (True, True)]
+    for r in runs:
+        assert r["rollout_s"] > 0 and r["update_s"] > 0
+        assert r["env_steps_per_s"] == pytest.approx(24 * 4 / (r["rollout_s"] + r["update_s"]))
+    assert bench_learner.main([*args, "--variants", "ours"]) == 0
+    table = capsys.readouterr().out
+    assert "| rsl_rl |" in table and "| both |" in table and "| reuse |" not in table
+    assert "1.00x" in table
+
+
+def test_bad_counts_are_refused():
+    with pytest.raises(SystemExit):
+        bench_learner.parse_args(["--iterations", "0"])
+    with pytest.raises(SystemExit):
+        bench_learner.parse_args(["--num-envs", "0"])

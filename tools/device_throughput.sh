@@ -12,7 +12,7 @@ mkdir -p "$OUT"; nvidia-smi -L; echo "cores: $(nproc)"
 for t in 16 8; do .carry/bench sim --worlds "$NUM_ENVS" --threads $t --terrain stairs --steps 40 --warmup 10; done 2>&1 | tee "$OUT/bench_sim.txt"
 .carry/bench env --envs "$NUM_ENVS" --threads 16 --steps 40 --terrain pyramid,spiral 2>&1 | tee "$OUT/bench_env.txt"
 python -m stairdog.bench_learner --config configs/stage1_pyramid.toml --num-envs "$NUM_ENVS" --threads 16 \
-  --device cuda --iterations 2 2>&1 | tee "$OUT/bench_learner.md"
+  --device cuda --iterations 2 --variants "${LEARNER_VARIANTS:-all}" 2>&1 | tee "$OUT/bench_learner.md"
 timeout -s INT "$TRAIN_S" python -m stairdog.train --config configs/stage1_pyramid.toml --num-envs "$NUM_ENVS" \
   --device cuda --run-name e2e --max-iterations 1000 > "$OUT/train.log" 2>&1
 cp runs/e2e/metrics.csv "$OUT/" 2>/dev/null

@@ -87,6 +87,29 @@ def test_command_line_overrides_win(tiny_config, make_env, tmp_path):
     assert load_config(run / "config.toml").runner.num_envs == 8
 
 
+def test_per_level_rates_are_written_as_plain_numbers(tiny_config, tmp_path):
+    # The fake env's 20-step episodes end in every rollout, so every iteration has per-level rates
+    # (the native env's do not within a tiny run). numpy's float64 is a float whose repr is
+    # "np.float64(x)": a cell like that is not a number to any CSV reader.
+    make = lambda config, n, seed=0, threads=0: FakeVecEnv(config, n, seed=seed, threads=threads)  # noqa: E731
+    assert train.main(["--config", str(tiny_config), "--run-name", "f"], make_env=make) == 0
+    table = rows(tmp_path / "runs" / "f")
+    rates = [r[c] for r in table for c in r if c.startswith(("curriculum/success_level", "curriculum/fall_level"))]
+    assert any(cell != "" for cell in rates)
+    for cell in rates:
+        assert cell == "" or 0.0 <= float(cell) <= 1.0, cell
+
+
+def test_a_numpy_float_is_written_as_its_number(tmp_path):
+    import numpy as np
+
+    path = tmp_path / "m.csv"
+    log = runs.CsvLog(path, ["iteration", "a", "b", "c"])
+    log.append({"iteration": 1, "a": np.float64(0.25), "b": np.float32(0.5), "c": np.float64("nan")})
+    log.close()
+    assert path.read_text().splitlines()[1] == "1,0.25,0.5,"
+
+
 def test_resume_continues_and_drops_csv_rows_after_the_checkpoint(tmp_path, make_env):
     cfg = write_config(tmp_path, runner={"max_iterations": 4, "save_interval": 2})
 

@@ -280,6 +280,6 @@ class CsvLog:
 def _cell(value: Any) -> str:
     if value is None:
         return ""
-    if isinstance(value, float):
-        return "" if math.isnan(value) else repr(value)
+    if isinstance(value, float):  # numpy floats too: repr(np.float64(x)) is "np.float64(x)", so cast
+        return "" if math.isnan(value) else repr(float(value))
     return str(value)

@@ -8,7 +8,7 @@ import json
 import pytest
 import torch
 
-import stairdog.models as models
+import stairdog.runner as runner
 from stairdog import bench_learner
 from stairdog.models import ReusingCNN
 
@@ -17,7 +17,7 @@ pytest.importorskip("stairdog._native")
 
 def test_each_variant_runs_real_iterations_and_the_table_compares_them_with_the_first(capsys, monkeypatch):
     built = []
-    orig = models.build_algorithm
+    orig = runner.build_algorithm  # what the trainer calls
 
     def spy(*args, **kwargs):
         alg = orig(*args, **kwargs)
@@ -26,7 +26,7 @@ def test_each_variant_runs_real_iterations_and_the_table_compares_them_with_the_
         built.append((isinstance(enc, ReusingCNN), second_conv.weight.is_contiguous(memory_format=torch.channels_last)))
         return alg
 
-    monkeypatch.setattr(models, "build_algorithm", spy)
+    monkeypatch.setattr(runner, "build_algorithm", spy)
     args = ["--num-envs", "4", "--threads", "1", "--iterations", "1", "--warmup", "0"]
     assert bench_learner.main([*args, "--json"]) == 0
     runs = json.loads(capsys.readouterr().out)

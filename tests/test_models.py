@@ -26,6 +26,18 @@ def alg_env():
     return build_algorithm(env.get_observations(), env, PpoCfg(), num_steps_per_env=4, device="cpu"), env
 
 
+def rollout_and_update(alg, env: RslEnvAdapter, steps: int) -> None:
+    """What the trainer does in one iteration: a rollout of `steps` steps, then one PPO update."""
+    obs = env.get_observations()
+    with torch.inference_mode():
+        for _ in range(steps):
+            actions = alg.act(obs)
+            obs, rew, dones, extras = env.step(actions)
+            alg.process_env_step(obs, rew, dones, extras)
+        alg.compute_returns(obs)
+    alg.update()
+
+
 def linear_widths(mlp: nn.Module) -> list[tuple[int, int]]:
     return [(m.in_features, m.out_features) for m in mlp.modules() if isinstance(m, nn.Linear)]
 
@@ -75,14 +87,7 @@ def test_one_update_trains_encoder_and_both_mlps_and_steps_adam_once(alg_env):
     alg, env = alg_env
     snap = lambda mod: [p.detach().clone() for p in mod.parameters()]  # noqa: E731
     encoder, actor_mlp, critic_mlp = snap(alg.actor.cnns), snap(alg.actor.mlp), snap(alg.critic.mlp)
-    obs = env.get_observations()
-    with torch.inference_mode():
-        for _ in range(4):
-            actions = alg.act(obs)
-            obs, rew, dones, extras = env.step(actions)
-            alg.process_env_step(obs, rew, dones, extras)
-        alg.compute_returns(obs)
-    alg.update()
+    rollout_and_update(alg, env, 4)
     moved = lambda mod, old: all(not torch.equal(p, q) for p, q in zip(mod.parameters(), old))  # noqa: E731
     assert moved(alg.actor.cnns, encoder)
     assert moved(alg.actor.mlp, actor_mlp)
@@ -99,30 +104,20 @@ def test_a_conv_stack_of_the_wrong_width_is_an_error():
         build_actor(PpoCfg(cnn_kernel_sizes=[5, 3]), 80, (1, 21, 21), 12)
 
 
-def one_iteration(reuse: bool, monkeypatch) -> tuple[dict[str, torch.Tensor], int]:
+def one_iteration(reuse: bool) -> tuple[dict[str, torch.Tensor], int]:
     """A 4-step rollout and one update from seed 0; the weights after it and the reuse count."""
-    if not reuse:
-        monkeypatch.setattr(ReusingCNN, "reuse", lambda self: contextlib.nullcontext())
     env = RslEnvAdapter(FakeVecEnv(str(STAGE1), 8), device="cpu")
     torch.manual_seed(0)
-    alg = build_algorithm(env.get_observations(), env, PpoCfg(), num_steps_per_env=4, device="cpu")
-    obs = env.get_observations()
-    with torch.inference_mode():
-        for _ in range(4):
-            actions = alg.act(obs)
-            obs, rew, dones, extras = env.step(actions)
-            alg.process_env_step(obs, rew, dones, extras)
-        alg.compute_returns(obs)
-    alg.update()
-    monkeypatch.undo()
+    alg = build_algorithm(env.get_observations(), env, PpoCfg(), num_steps_per_env=4, device="cpu", reuse_encoder=reuse)
+    rollout_and_update(alg, env, 4)
     weights = {f"actor.{k}": v for k, v in alg.actor.state_dict().items()}
     weights.update({f"critic.{k}": v for k, v in alg.critic.state_dict().items()})
-    return weights, alg.actor.cnns[HEIGHT_MAP].reused
+    return weights, getattr(alg.actor.cnns[HEIGHT_MAP], "reused", 0)
 
 
-def test_reusing_the_encoder_output_trains_as_two_encoder_passes_would(monkeypatch):
-    reused_w, reused = one_iteration(True, monkeypatch)
-    plain_w, not_reused = one_iteration(False, monkeypatch)
+def test_reusing_the_encoder_output_trains_as_two_encoder_passes_would():
+    reused_w, reused = one_iteration(True)
+    plain_w, not_reused = one_iteration(False)
     cfg = PpoCfg()
     assert not_reused == 0
     assert reused == 4 + cfg.num_learning_epochs * cfg.num_mini_batches  # once per act, once per mini-batch

@@ -4,10 +4,11 @@
                                      [--num-envs 256] [--threads 2] [--device cpu|cuda]
                                      [--iterations 3] [--warmup 1] [--variants all|ours] [--json]
 
-Each variant builds the env and the algorithm from the config (seed 0) and runs `--warmup`
-untimed, then `--iterations` timed iterations of what `python -m stairdog.train` does per
-iteration: a rollout of `num_steps_per_env` steps (policy, env step, storage) and one PPO update.
-It prints the median rollout and update times and the end-to-end env steps/s. The variants:
+Each variant builds the env and the trainer from the config (its seed) and runs `--warmup`
+untimed, then `--iterations` timed iterations of `python -m stairdog.train`'s own loop
+(`Trainer.run_iteration`: a rollout of `num_steps_per_env` steps, then one PPO update, timed as
+`perf/collect_s` and `perf/learn_s` in metrics.csv). It prints their medians and the end-to-end
+env steps/s. The variants:
 rsl_rl's models as they are, then the shared encoder reused between actor and critic
 (`ReusingCNN`), the channels-last encoder layout, and both (what training uses on CPU).
 """
@@ -20,7 +21,6 @@ import statistics
 import sys
 import time
 from dataclasses import asdict, dataclass
-from typing import Any
 
 import torch
 
@@ -44,44 +44,29 @@ class VariantRun:
 
 
 def run_variant(name: str, config: str, num_envs: int, threads: int, device: str, iterations: int, warmup: int) -> VariantRun:
-    """Time `iterations` rollout + update pairs of one variant (after `warmup` untimed ones)."""
+    """Time `iterations` iterations of the trainer's own loop for one variant (after `warmup`)."""
     from stairdog import VecEnv
     from stairdog.config import load_config
-    from stairdog.envs import RslEnvAdapter
-    from stairdog.models import build_algorithm
+    from stairdog.metrics import RolloutStats
+    from stairdog.runner import Trainer
+    from stairdog.runs import GracefulInterrupt
 
     cfg = load_config(config)
-    steps = cfg.runner.num_steps_per_env
-    env = RslEnvAdapter(VecEnv(str(cfg.path), num_envs, seed=0, threads=threads), device)
-    torch.manual_seed(0)
-    alg = build_algorithm(env.get_observations(), env, cfg.ppo, steps, device, **VARIANTS[name])
-    alg.train_mode()
-    obs = env.get_observations()
+    env = VecEnv(str(cfg.path), num_envs, seed=0, threads=threads)
+    trainer = Trainer(env, cfg.ppo, cfg.runner, device, algorithm_options=VARIANTS[name])
+    trainer.alg.train_mode()
+    stats = RolloutStats(num_envs, trainer.device)
+    obs = trainer.venv.get_observations()
     rollouts: list[float] = []
     updates: list[float] = []
-    for i in range(warmup + iterations):
-        t0 = time.perf_counter()
-        with torch.inference_mode():
-            for _ in range(steps):
-                actions = alg.act(obs)
-                obs, rewards, dones, extras = env.step(actions)
-                alg.process_env_step(obs, rewards, dones, extras)
-            alg.compute_returns(obs)
-        _sync(device)
-        t1 = time.perf_counter()
-        alg.update()
-        _sync(device)
-        t2 = time.perf_counter()
-        if i >= warmup:
-            rollouts.append(t1 - t0)
-            updates.append(t2 - t1)
+    with GracefulInterrupt() as stop:
+        for i in range(warmup + iterations):
+            obs, row = trainer.run_iteration(obs, stats, stop)
+            if i >= warmup:
+                rollouts.append(row["perf/collect_s"])
+                updates.append(row["perf/learn_s"])
     r, u = statistics.median(rollouts), statistics.median(updates)
-    return VariantRun(name, r, u, steps * num_envs / (r + u))
-
-
-def _sync(device: str) -> None:
-    if torch.device(device).type == "cuda":
-        torch.cuda.synchronize()
+    return VariantRun(name, r, u, cfg.runner.num_steps_per_env * num_envs / (r + u))
 
 
 def format_table(runs: list[VariantRun], args: argparse.Namespace) -> str:
@@ -124,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.torch_threads > 0:
         torch.set_num_threads(args.torch_threads)
     names = list(VARIANTS) if args.variants == "all" else ["rsl_rl", "both"]
-    runs: list[Any] = [
+    runs = [
         run_variant(n, args.config, args.num_envs, args.threads, args.device, args.iterations, args.warmup) for n in names
     ]
     print(json.dumps([asdict(r) for r in runs]) if args.json else format_table(runs, args))

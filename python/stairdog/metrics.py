@@ -127,5 +127,5 @@ class RolloutStats:
             for level, n in enumerate(ended):
                 out[f"curriculum/ended_level_{level}"] = float(n)
                 for what in ("success", "fall"):
-                    out[f"curriculum/{what}_level_{level}"] = float(self._by_level[what][level] / n) if n > 0 else math.nan
+                    out[f"curriculum/{what}_level_{level}"] = self._by_level[what][level] / n if n > 0 else math.nan
         return out

@@ -125,7 +125,7 @@ class SharedEncoderPPO(PPO):
     def _reuse_encoders(self) -> Iterator[None]:
         """Open a `ReusingCNN.reuse` scope on each of the actor's encoders (the critic's, if shared)."""
         with contextlib.ExitStack() as stack:
-            for cnn in getattr(self.actor, "cnns", {}).values():
+            for cnn in self.actor.cnns.values():
                 if isinstance(cnn, ReusingCNN):
                     stack.enter_context(cnn.reuse())
             yield
@@ -232,7 +232,7 @@ def build_algorithm(
     """PPO with actor, critic and rollout storage, built by rsl_rl from our config.
 
     `reuse_encoder`: with a shared encoder, run it once where actor and critic see the same
-    observations (`ReusingCNN`). `channels_last`: keep the encoder's weights in the channels-last
+    observations (`ReusingCNN`). `channels_last`: keep the encoders' weights in the channels-last
     layout; `None` means on CPU only, where it runs the convolutions and pooling faster (measured
     in docs/perf.md, "End-to-end training"). Both change speed, not the computation; they are
     arguments so that `python -m stairdog.bench_learner` can measure each against rsl_rl as is.
@@ -240,17 +240,18 @@ def build_algorithm(
     cfg = rsl_train_cfg(ppo, num_steps_per_env)
     if channels_last is None:
         channels_last = torch.device(device).type == "cpu"
-    if ppo.share_cnn_encoder and (reuse_encoder or channels_last):
+    if ppo.share_cnn_encoder and reuse_encoder:
         # Built here, where CNNModel would build its own first (same init, same RNG draws).
         _, channels, height, width = obs[HEIGHT_MAP].shape
-        kind = ReusingCNN if reuse_encoder else CNN
-        cnn = kind(input_dim=(height, width), input_channels=channels, **cfg["actor"]["cnn_cfg"])
-        if channels_last:
-            cnn = cnn.to(memory_format=torch.channels_last)
+        cnn = ReusingCNN(input_dim=(height, width), input_channels=channels, **cfg["actor"]["cnn_cfg"])
         cfg["actor"]["cnns"] = nn.ModuleDict({HEIGHT_MAP: cnn})
     # rsl_rl prints its models and obs sets while building; keep the console for our progress bar.
     with contextlib.redirect_stdout(io.StringIO()):
         alg = SharedEncoderPPO.construct_algorithm(obs, env, cfg, device)
+    if channels_last:
+        # In place: the parameters stay the objects the optimizer holds.
+        for model in (alg.actor, alg.critic):
+            model.cnns.to(memory_format=torch.channels_last)
     check_encoder(alg.actor, ppo)
     return alg  # type: ignore[return-value]
 

@@ -66,8 +66,10 @@ class Trainer:
         runner: RunnerCfg,
         device: str,
         on_iteration: Callable[[Trainer], None] | None = None,
+        algorithm_options: dict[str, Any] | None = None,
     ) -> None:
-        """Build the adapter and the algorithm; the run directory is attached later (`attach`)."""
+        """Build the adapter and the algorithm; the run directory is attached later (`attach`).
+        `algorithm_options`: extra `build_algorithm` arguments (the learner benchmark's variants)."""
         self.env = env
         self.ppo, self.runner = ppo, runner
         self.device = torch.device(device)
@@ -75,7 +77,9 @@ class Trainer:
         torch.manual_seed(runner.seed)
         self.venv = RslEnvAdapter(env, self.device)
         self.facts = env_facts(env)
-        self.alg = build_algorithm(self.venv.get_observations(), self.venv, ppo, runner.num_steps_per_env, str(self.device))
+        self.alg = build_algorithm(
+            self.venv.get_observations(), self.venv, ppo, runner.num_steps_per_env, str(self.device), **(algorithm_options or {})
+        )
         self.iteration = 0
         self.env_steps = 0
         self.wall_s = 0.0
@@ -182,7 +186,7 @@ class Trainer:
                 obs = self.venv.get_observations()
                 self.alg.train_mode()
                 while self.iteration < max_iterations:
-                    obs, row = self._iteration(obs, stats, stop)
+                    obs, row = self.run_iteration(obs, stats, stop)
                     csv_log.append(row)
                     for key, value in row.items():
                         if key != "iteration" and not (isinstance(value, float) and math.isnan(value)):
@@ -209,8 +213,9 @@ class Trainer:
         print(f"{self.run.name}: done, {self.iteration} iterations, {self.env_steps} env steps; latest: {self.run.latest}")
         return 0
 
-    def _iteration(self, obs: Any, stats: RolloutStats, stop: GracefulInterrupt) -> tuple[Any, dict[str, Any]]:
-        """One rollout and one PPO update; returns the last observation and the CSV row."""
+    def run_iteration(self, obs: Any, stats: RolloutStats, stop: GracefulInterrupt) -> tuple[Any, dict[str, Any]]:
+        """One rollout and one PPO update (train mode); returns the last observation and the CSV row,
+        whose `perf/collect_s` and `perf/learn_s` time the two halves."""
         cfg = self.runner
         t0 = time.perf_counter()
         stats.start()

@@ -161,19 +161,14 @@ mod tests {
 
     #[test]
     fn a_progress_bar_outside_zero_to_one_or_without_its_switch_is_an_error_naming_the_keys() {
-        let e = load_config_str(
-            "[curriculum]\ndemote_below_progress = 1.5\n",
-            Path::new("."),
-        )
-        .unwrap_err()
-        .to_string();
+        let error = |text: &str| {
+            load_config_str(text, Path::new("."))
+                .unwrap_err()
+                .to_string()
+        };
+        let e = error("[curriculum]\ndemote_below_progress = 1.5\n");
         assert!(e.contains("curriculum.demote_below_progress"), "{e}");
-        let ignored = load_config_str(
-            "[curriculum]\ndemote_below_progress = 0.5\n",
-            Path::new("."),
-        )
-        .unwrap_err()
-        .to_string();
+        let ignored = error("[curriculum]\ndemote_below_progress = 0.5\n");
         assert!(ignored.contains("demote_on_failure"), "{ignored}");
         let ok = load_config_str(
             "[curriculum]\ndemote_on_failure = false\ndemote_below_progress = 0.5\n",

@@ -2,7 +2,7 @@
 
     python -m stairdog.train --config configs/stage1_pyramid.toml [--num-envs N] [--device cuda|cpu]
         [--max-iterations N] [--run-name NAME] [--runs-dir DIR] [--seed S] [--init-from CHECKPOINT]
-    python -m stairdog.train --resume RUN [--num-envs N] [--device D] [--max-iterations N]
+    python -m stairdog.train --resume RUN [--num-envs N] [--device D] [--max-iterations N] [--threads T]
 
 A fresh run writes `runs/<name>/` (see stairdog.runs). `--init-from` starts a fresh run from
 another run's policy (stage 2 from stage 1); `--resume` continues a run from its latest checkpoint
@@ -51,6 +51,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--run-name", help="override runner.run_name")
     p.add_argument("--runs-dir", help="override runner.runs_dir")
     p.add_argument("--seed", type=int, help="override runner.seed")
+    p.add_argument("--threads", type=int, help="override runner.threads (env worker threads; 0: all cores)")
     args = p.parse_args(argv)
     if args.resume and (args.init_from or args.run_name):
         p.error("--resume continues a run as it is; --init-from and --run-name apply to new runs only")
@@ -81,6 +82,7 @@ def _overrides(runner: RunnerCfg, args: argparse.Namespace) -> RunnerCfg:
         "device": args.device,
         "max_iterations": args.max_iterations,
         "seed": args.seed,
+        "threads": args.threads,
         "runs_dir": args.runs_dir,
         "init_from": args.init_from,
         "run_name": args.run_name,

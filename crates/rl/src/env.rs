@@ -360,6 +360,8 @@ impl Env {
             in_goal_region: in_goal,
             action: a,
             last_action: self.last_action,
+            base_lin_vel_b: s.lin_vel_b,
+            base_ang_vel_b: s.ang_vel_b,
             q: s.q,
             qd: s.qd,
             qdd: s.qdd,

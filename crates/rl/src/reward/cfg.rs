@@ -34,6 +34,14 @@ pub struct RewardCfg {
     /// cut short by a fall is worth more than one lived through and PPO learns to fall.
     /// Per-term logs keep the unclipped contributions. Default false.
     pub clip_negative_total: bool,
+    /// Terms added after the clip of `clip_negative_total`, so that they always count: a fall,
+    /// and (ours) whatever else must never be hidden by the clip, e.g. hard collisions and joint
+    /// limits. Each name must be a known term. Ignored without the clip. Default `["termination"]`.
+    pub unclipped_terms: Vec<String>,
+    /// Per-joint cap on the excess speed that `joint_vel_limit_relu` charges, rad/s (legged_gym
+    /// caps it at 1 rad/s so one wild joint cannot dominate the return). Must be > 0; `inf`
+    /// (the default) is no cap.
+    pub joint_vel_excess_cap_rad_s: f32,
     /// Term name -> weight (per second). Zero weights are skipped; an unknown name is an error.
     /// Default: the stage-1 table of [`RewardCfg::stage1_weights`].
     pub weights: BTreeMap<String, f32>,
@@ -78,6 +86,8 @@ impl Default for RewardCfg {
             soft_joint_vel_limit: 0.9,
             approach_max_mps: 1.0,
             clip_negative_total: false,
+            unclipped_terms: vec!["termination".to_string()],
+            joint_vel_excess_cap_rad_s: f32::INFINITY,
             weights: Self::stage1_weights(),
         }
     }

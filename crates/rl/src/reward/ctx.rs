@@ -23,6 +23,10 @@ pub struct RewardCtx {
     pub action: [f32; 12],
     /// The previous step's action.
     pub last_action: [f32; 12],
+    /// Base linear velocity in the base frame, m/s.
+    pub base_lin_vel_b: [f32; 3],
+    /// Base angular velocity in the base frame, rad/s.
+    pub base_ang_vel_b: [f32; 3],
     /// Joint positions, rad.
     pub q: [f32; 12],
     /// Joint velocities, rad/s.

@@ -22,6 +22,8 @@ pub const TERMS: &[(&str, TermFn)] = &[
     ("path_progress_tanh", path_progress_tanh),
     ("goal_approach_velocity", goal_approach_velocity),
     ("path_approach_velocity", path_approach_velocity),
+    ("base_lin_vel_z_l2", base_lin_vel_z_l2),
+    ("base_ang_vel_xy_l2", base_ang_vel_xy_l2),
     ("joint_power_abs", joint_power_abs),
     ("joint_torque_l2", joint_torque_l2),
     ("action_rate_l2", action_rate_l2),
@@ -43,8 +45,8 @@ pub struct RewardTable {
     names: Vec<&'static str>,
     fns: Vec<TermFn>,
     weights: Vec<f32>,
-    /// Index of the `termination` term among the active ones, if active.
-    termination: Option<usize>,
+    /// Per active term: added after the clip (`RewardCfg::unclipped_terms`).
+    unclipped: Vec<bool>,
     cfg: RewardCfg,
 }
 
@@ -58,19 +60,33 @@ impl RewardTable {
                 cfg.approach_max_mps
             )));
         }
+        if !(cfg.joint_vel_excess_cap_rad_s > 0.0) {
+            return Err(ConfigError::Invalid(format!(
+                "reward.joint_vel_excess_cap_rad_s = {} must be > 0 (inf: no cap)",
+                cfg.joint_vel_excess_cap_rad_s
+            )));
+        }
+        let known = || TERMS.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(", ");
+        for name in &cfg.unclipped_terms {
+            if !TERMS.iter().any(|(n, _)| n == name) {
+                return Err(ConfigError::Invalid(format!(
+                    "reward.unclipped_terms names unknown term {name:?} (known: {})",
+                    known()
+                )));
+            }
+        }
         let mut t = RewardTable {
             names: vec![],
             fns: vec![],
             weights: vec![],
-            termination: None,
+            unclipped: vec![],
             cfg: cfg.clone(),
         };
         for (name, &w) in &cfg.weights {
             let Some(&(n, f)) = TERMS.iter().find(|(n, _)| n == name) else {
-                let known: Vec<&str> = TERMS.iter().map(|(n, _)| *n).collect();
                 return Err(ConfigError::UnknownRewardTerm {
                     name: name.clone(),
-                    known: known.join(", "),
+                    known: known(),
                 });
             };
             if !w.is_finite() {
@@ -79,9 +95,7 @@ impl RewardTable {
                 )));
             }
             if w != 0.0 {
-                if n == "termination" {
-                    t.termination = Some(t.names.len());
-                }
+                t.unclipped.push(cfg.unclipped_terms.iter().any(|u| u == n));
                 t.names.push(n);
                 t.fns.push(f);
                 t.weights.push(w);
@@ -107,20 +121,24 @@ impl RewardTable {
 
     /// Total reward of one control step of `dt_s` seconds; writes each term's weighted
     /// contribution into `per_term` (same order as [`Self::names`]). With
-    /// [`RewardCfg::clip_negative_total`] the sum of all terms but `termination` is clipped at
-    /// zero before the termination penalty is added; `per_term` stays unclipped.
+    /// [`RewardCfg::clip_negative_total`] the sum of all terms but the
+    /// [`RewardCfg::unclipped_terms`] is clipped at zero before those are added; `per_term`
+    /// stays unclipped.
     pub fn compute(&self, ctx: &RewardCtx, dt_s: f32, per_term: &mut [f32]) -> f32 {
-        let mut total = 0.0;
+        let (mut clipped, mut always) = (0.0, 0.0);
         for (i, (f, w)) in self.fns.iter().zip(self.weights.iter()).enumerate() {
             let r = w * f(ctx, &self.cfg) * dt_s;
             per_term[i] = r;
-            total += r;
+            if self.unclipped[i] {
+                always += r;
+            } else {
+                clipped += r;
+            }
         }
         if !self.cfg.clip_negative_total {
-            return total;
+            return clipped + always;
         }
-        let fall = self.termination.map_or(0.0, |i| per_term[i]);
-        f32::max(total - fall, 0.0) + fall
+        f32::max(clipped, 0.0) + always
     }
 }
 

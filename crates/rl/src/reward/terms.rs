@@ -53,6 +53,17 @@ pub fn path_approach_velocity(c: &RewardCtx, p: &RewardCfg) -> f32 {
         * tanh_kernel(c.d_center_m, p.sigma_center_m)
 }
 
+/// Base vertical bounce (ours, legged_gym's `lin_vel_z`): squared base-frame z velocity, m^2/s^2.
+pub fn base_lin_vel_z_l2(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    c.base_lin_vel_b[2] * c.base_lin_vel_b[2]
+}
+
+/// Base roll and pitch rates (ours, legged_gym's `ang_vel_xy`): squared base-frame x and y
+/// angular velocity, rad^2/s^2.
+pub fn base_ang_vel_xy_l2(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    c.base_ang_vel_b[0] * c.base_ang_vel_b[0] + c.base_ang_vel_b[1] * c.base_ang_vel_b[1]
+}
+
 /// Mechanical power: sum |tau * qd| over the 12 joints, W (absolute, so braking earns nothing).
 pub fn joint_power_abs(c: &RewardCtx, _: &RewardCfg) -> f32 {
     c.abs_power_w
@@ -76,11 +87,12 @@ pub fn joint_pos_limit_relu(c: &RewardCtx, _: &RewardCfg) -> f32 {
         .sum()
 }
 
-/// Joint velocity limits: sum ReLU(|qd| - qd_max) over the soft limits, rad/s.
-pub fn joint_vel_limit_relu(c: &RewardCtx, _: &RewardCfg) -> f32 {
+/// Joint velocity limits: sum min(ReLU(|qd| - qd_max), cap) over the soft limits, rad/s
+/// (cap: `joint_vel_excess_cap_rad_s`).
+pub fn joint_vel_limit_relu(c: &RewardCtx, p: &RewardCfg) -> f32 {
     c.qd.iter()
         .zip(c.qd_soft_limits.iter())
-        .map(|(v, m)| (v.abs() - m).max(0.0))
+        .map(|(v, m)| (v.abs() - m).clamp(0.0, p.joint_vel_excess_cap_rad_s))
         .sum()
 }
 

@@ -181,3 +181,63 @@ fn unknown_term_is_an_error_naming_it() {
         "{e}"
     );
 }
+
+#[test]
+fn unclipped_terms_count_through_the_clip() {
+    let mut cfg = RewardCfg::default();
+    cfg.weights.clear();
+    cfg.weights.insert("goal_distance_fine_tanh".into(), 2.0); // +0.04 at the goal
+    cfg.weights.insert("collision_hard_count".into(), -8.0); // -0.16 per link
+    cfg.weights.insert("flying_all_feet".into(), -10.0); // -0.2
+    cfg.clip_negative_total = true;
+    let mut c = ctx();
+    c.feet_contact = [false; 4];
+    c.hard_contacts = 1;
+    let mut per = [0.0; 3];
+    // Default: only termination escapes the clip, so the collision is hidden.
+    let t = RewardTable::new(&cfg).unwrap();
+    close(t.compute(&c, 0.02, &mut per), 0.0);
+    // Listed: the collision counts in full, the rest (0.04 - 0.2 < 0) is clipped to 0.
+    cfg.unclipped_terms = vec!["termination".into(), "collision_hard_count".into()];
+    let t = RewardTable::new(&cfg).unwrap();
+    close(t.compute(&c, 0.02, &mut per), -0.16);
+    // With a positive clipped part the two add.
+    c.feet_contact = [true; 4];
+    close(t.compute(&c, 0.02, &mut per), 0.04 - 0.16);
+}
+
+#[test]
+fn unknown_unclipped_term_is_an_error_naming_it() {
+    let mut cfg = RewardCfg::default();
+    cfg.unclipped_terms = vec!["collision_head".into()];
+    let e = RewardTable::new(&cfg).unwrap_err().to_string();
+    assert!(
+        e.contains("collision_head") && e.contains("unclipped_terms"),
+        "{e}"
+    );
+}
+
+#[test]
+fn joint_velocity_excess_is_capped_per_joint() {
+    let mut c = ctx(); // soft limits 30 rad/s
+    c.qd[0] = 35.0; // 5 over
+    c.qd[1] = -30.5; // 0.5 over
+    let mut p = cfg();
+    close(joint_vel_limit_relu(&c, &p), 5.5); // default: no cap
+    p.joint_vel_excess_cap_rad_s = 1.0;
+    close(joint_vel_limit_relu(&c, &p), 1.5);
+    for bad in [0.0, -1.0, f32::NAN] {
+        p.joint_vel_excess_cap_rad_s = bad;
+        let e = RewardTable::new(&p).unwrap_err().to_string();
+        assert!(e.contains("joint_vel_excess_cap_rad_s"), "{e}");
+    }
+}
+
+#[test]
+fn base_stabilisers_square_the_body_frame_rates() {
+    let mut c = ctx();
+    c.base_lin_vel_b = [1.0, 2.0, -0.5];
+    c.base_ang_vel_b = [0.3, -0.4, 5.0];
+    close(base_lin_vel_z_l2(&c, &cfg()), 0.25); // only z
+    close(base_ang_vel_xy_l2(&c, &cfg()), 0.25); // 0.09 + 0.16, yaw rate free
+}

@@ -1,0 +1,590 @@
+"""`python -m stairdog.campaign`: a training campaign that accumulates across machines.
+
+A campaign is one training run carried on, chunk by chunk, on whatever machine is at hand: a
+working day starts it in the background with a wall-clock budget and ends by snapshotting it into
+the repository, and the next day, on a fresh clone, `start` picks it up from that snapshot.
+
+    python -m stairdog.campaign start    [--campaign NAME] [--budget-s S] [--nice N] [--threads T]
+    python -m stairdog.campaign status   [--campaign NAME]
+    python -m stairdog.campaign snapshot [--campaign NAME] [--stop] [--check]
+    python -m stairdog.campaign stop     [--campaign NAME]
+
+(`tools/campaign.sh` is the same.) A campaign is a file `campaigns/<NAME>.toml` (see
+`CampaignCfg`); `campaigns/current` names the default. `start` continues, in this order:
+the run in `runs/<run>/` if it has a checkpoint (same machine, later the same day); else the
+committed snapshot (a fresh clone: the run folder is rebuilt from it); else a fresh run from the
+campaign's config. Either way it is `python -m stairdog.train --resume`, so the run keeps its
+iteration and step counts, curriculum levels, optimizer, learning rate and RNG, and appends to
+the same `metrics.csv`. The budget ends with SIGINT (the trainer saves and exits), and SIGKILL
+two minutes later if it has not.
+
+`snapshot` copies into the campaign's snapshot folder (committed; small files only):
+`latest.pt` (the run's newest checkpoint), `milestones/model_<iter>.pt` (the first checkpoint
+past each `milestone_env_steps`), `metrics.csv` (rows through the checkpoint's iteration, so a
+resume from it appends cleanly), `config.toml`, `command.txt`, `sessions.csv` (one row per
+`start`: machine, start and end steps, wall-clock), `checks.csv` (the quick test-stairs checks),
+`curve.png`, and `README.md` with the campaign's table. `--check` first runs the quick test-stairs
+check (`eval`, 20 episodes a cell) on the snapshot's checkpoint if the last check is older than
+`check_every_env_steps`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import dataclasses
+import datetime as dt
+import io
+import json
+import os
+import platform
+import shutil
+import signal
+import subprocess
+import sys
+import time
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from stairdog.runs import RunDir, atomic_write_bytes, atomic_write_text, load_checkpoint
+
+CAMPAIGNS_DIR = Path("campaigns")
+KILL_AFTER_S = 120
+"""After the budget's SIGINT, the trainer gets this long to save before SIGKILL."""
+
+
+class CampaignError(RuntimeError):
+    """A campaign file, run or snapshot that cannot be used (the message says which and why)."""
+
+
+@dataclass
+class CampaignCfg:
+    """One campaign: `campaigns/<name>.toml`. Paths are relative to the repository root."""
+
+    config: str
+    """Training config of the run's first start (later starts resume the run's own config)."""
+    run: str
+    """Run name: the run lives in `runs/<run>/`."""
+    snapshot: str
+    """Committed snapshot folder, e.g. `policies/stage1_pyramid/campaign`."""
+    description: str = ""
+    """One line: what this campaign trains and why."""
+    milestone_env_steps: int = 5_000_000
+    """Keep the first checkpoint past every multiple of this many env steps in `milestones/`."""
+    check_every_env_steps: int = 2_000_000
+    """`snapshot --check` runs the quick test-stairs check when the last one is this old."""
+    check_terrains: str = "pyramid,straight"
+    """Stair types of the quick check (comma-separated, as `eval --terrain`)."""
+    check_levels: str = "1-4"
+    """Test levels of the quick check (as `eval --levels`)."""
+    check_episodes: int = 20
+    """Episodes per stair type and level in the quick check."""
+    budget_s: int = 9000
+    """Default wall-clock budget of one `start`, s."""
+    threads: int = 0
+    """Env and torch threads (0: all cores)."""
+    nice: int = 10
+    """Niceness of the trainer, so builds and tests on the same cores stay responsive."""
+    name: str = ""
+    """Set from the file name."""
+
+
+def repo_root() -> Path:
+    """The repository root: the folder holding `campaigns/` above this package, else the cwd."""
+    here = Path(__file__).resolve()
+    for cand in [Path.cwd(), *here.parents]:
+        if (cand / CAMPAIGNS_DIR).is_dir():
+            return cand
+    return Path.cwd()
+
+
+def load_campaign(name: str | None, root: Path) -> CampaignCfg:
+    """Read `campaigns/<name>.toml` (default: the name in `campaigns/current`); unknown keys and
+    missing required ones are errors naming them."""
+    folder = root / CAMPAIGNS_DIR
+    if name is None:
+        cur = folder / "current"
+        if not cur.is_file():
+            raise CampaignError(f"no --campaign given and no {cur} naming the current campaign")
+        name = cur.read_text().strip()
+    path = folder / f"{name}.toml"
+    if not path.is_file():
+        known = sorted(p.stem for p in folder.glob("*.toml")) if folder.is_dir() else []
+        raise CampaignError(f"no campaign {name!r}: {path} does not exist (known: {', '.join(known) or 'none'})")
+    try:
+        doc = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as e:
+        raise CampaignError(f"{path}: {e}") from e
+    fields = {f.name: f for f in dataclasses.fields(CampaignCfg) if f.name != "name"}
+    unknown = sorted(set(doc) - set(fields))
+    if unknown:
+        raise CampaignError(f"{path}: unknown key(s) {', '.join(unknown)} (known: {', '.join(fields)})")
+    missing = [k for k in ("config", "run", "snapshot") if k not in doc]
+    if missing:
+        raise CampaignError(f"{path}: missing key(s) {', '.join(missing)}")
+    for k, v in doc.items():
+        want = type(getattr(CampaignCfg(config="", run="", snapshot=""), k))
+        if not isinstance(v, want) or isinstance(v, bool) != (want is bool):
+            raise CampaignError(f"{path}: {k} = {v!r} must be a {want.__name__}")
+    cfg = CampaignCfg(**doc, name=name)
+    for k in ("milestone_env_steps", "check_every_env_steps", "check_episodes", "budget_s"):
+        if getattr(cfg, k) < 1:
+            raise CampaignError(f"{path}: {k} must be >= 1, got {getattr(cfg, k)}")
+    if cfg.threads < 0:
+        raise CampaignError(f"{path}: threads must be >= 0, got {cfg.threads}")
+    return cfg
+
+
+@dataclass
+class Paths:
+    """Where a campaign's files are."""
+
+    root: Path
+    cfg: CampaignCfg
+
+    @property
+    def run(self) -> RunDir:
+        return RunDir(self.root / "runs" / self.cfg.run)
+
+    @property
+    def snap(self) -> Path:
+        return self.root / self.cfg.snapshot
+
+    @property
+    def state(self) -> Path:
+        """The campaign's own files on this machine, beside the run (a fresh run's folder must
+        not exist before the trainer makes it)."""
+        return self.root / "runs" / f"{self.cfg.run}.campaign"
+
+    @property
+    def pid_file(self) -> Path:
+        return self.state / "pid"
+
+    @property
+    def log(self) -> Path:
+        return self.state / "train.log"
+
+    @property
+    def sessions(self) -> Path:
+        return self.state / "sessions.csv"
+
+
+SESSION_COLUMNS = ["started_utc", "machine", "cores", "threads", "budget_s", "start_iteration", "start_env_steps"]
+CHECK_COLUMNS = ["iteration", "env_steps", "terrain", "level", "episodes", "success", "fall", "timeout"]
+
+
+def machine() -> str:
+    """CPU model of this machine, for the campaign table."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def running_pid(p: Paths) -> int | None:
+    """The trainer's pid if the campaign's trainer is alive."""
+    try:
+        pid = int(p.pid_file.read_text().split()[0])
+    except (OSError, ValueError, IndexError):
+        return None
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return None
+    except PermissionError:
+        return pid
+    # A reused pid belongs to another program: check that it is our trainer.
+    try:
+        cmd = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
+    except OSError:
+        return pid
+    return pid if "stairdog.train" in cmd else None
+
+
+def restore_from_snapshot(p: Paths) -> bool:
+    """Rebuild `runs/<run>/` from the committed snapshot; False when there is none."""
+    snap = p.snap
+    if not (snap / "latest.pt").is_file():
+        return False
+    load_checkpoint(snap / "latest.pt")  # a corrupt snapshot is an error here, not mid-training
+    run = p.run
+    run.checkpoints.mkdir(parents=True, exist_ok=True)
+    for name in ("config.toml", "command.txt", "metrics.csv"):
+        if (snap / name).is_file():
+            shutil.copyfile(snap / name, run.root / name)
+    p.state.mkdir(parents=True, exist_ok=True)
+    if (snap / "sessions.csv").is_file():
+        shutil.copyfile(snap / "sessions.csv", p.sessions)
+    if not run.config.is_file():
+        raise CampaignError(f"snapshot {snap} has latest.pt but no config.toml")
+    atomic_write_bytes(run.latest, (snap / "latest.pt").read_bytes())
+    return True
+
+
+def start(
+    p: Paths, budget_s: int, nice: int, threads: int, python: str = sys.executable, detach: bool = True
+) -> subprocess.Popen[bytes]:
+    """Start or continue the campaign's run in the background; returns the trainer's process
+    (`timeout` around `python -m stairdog.train`)."""
+    if (pid := running_pid(p)) is not None:
+        raise CampaignError(f"campaign {p.cfg.name} is already running (pid {pid}); `status` shows it, `stop` ends it")
+    run = p.run
+    if run.latest.is_file():
+        how = f"continuing {run.root} (local checkpoint)"
+    elif restore_from_snapshot(p):
+        how = f"continuing from the snapshot {p.snap}"
+    else:
+        how = f"fresh run from {p.cfg.config}"
+    if run.latest.is_file():
+        _, payload = load_checkpoint(run.latest)
+        it, steps = int(payload["iteration"]), int(payload["env_steps"])
+        train = ["-m", "stairdog.train", "--resume", str(run.root)]
+    else:
+        if not (p.root / p.cfg.config).is_file():
+            raise CampaignError(f"campaign {p.cfg.name}: config {p.cfg.config} not found")
+        if run.root.exists():
+            # A fresh start that never reached its first checkpoint: start it over.
+            shutil.rmtree(run.root)
+        it, steps = 0, 0
+        train = ["-m", "stairdog.train", "--config", p.cfg.config, "--run-name", p.cfg.run, "--runs-dir", str(p.root / "runs")]
+    if threads:
+        train += ["--threads", str(threads)]
+    train += ["--max-iterations", str(10**9)]
+    p.state.mkdir(parents=True, exist_ok=True)
+    _append_csv(
+        p.sessions,
+        SESSION_COLUMNS,
+        {
+            "started_utc": dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+            "machine": machine(),
+            "cores": os.cpu_count(),
+            "threads": threads or os.cpu_count(),
+            "budget_s": budget_s,
+            "start_iteration": it,
+            "start_env_steps": steps,
+        },
+    )
+    env = dict(os.environ)
+    env["PYTHONUNBUFFERED"] = "1"
+    if threads:
+        env["OMP_NUM_THREADS"] = str(threads)
+    cmd = ["nice", "-n", str(nice), "timeout", "--signal=INT", f"--kill-after={KILL_AFTER_S}", str(budget_s), python, *train]
+    log = open(p.log, "a", encoding="utf-8")
+    log.write(f"\n== {dt.datetime.now().isoformat(timespec='seconds')} {how}: {' '.join(cmd)}\n")
+    log.flush()
+    proc = subprocess.Popen(cmd, cwd=p.root, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=detach)
+    atomic_write_text(p.pid_file, f"{proc.pid}\n")
+    print(f"campaign {p.cfg.name}: {how}; pid {proc.pid}, budget {budget_s} s; log {p.log}")
+    return proc
+
+
+def stop(p: Paths, wait_s: float = KILL_AFTER_S) -> bool:
+    """SIGINT the trainer (it saves a checkpoint) and wait for it; False if it was not running."""
+    pid = running_pid(p)
+    if pid is None:
+        return False
+    # The pid is `timeout`'s; signalling its process group reaches the trainer too.
+    try:
+        os.killpg(pid, signal.SIGINT)
+    except (ProcessLookupError, PermissionError):
+        os.kill(pid, signal.SIGINT)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < wait_s and running_pid(p) is not None:
+        time.sleep(1.0)
+    if running_pid(p) is not None:
+        raise CampaignError(f"trainer pid {pid} did not stop within {wait_s:.0f} s")
+    return True
+
+
+def _read_csv(path: Path) -> list[dict[str, str]]:
+    if not path.is_file():
+        return []
+    with path.open(newline="", encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+def _append_csv(path: Path, columns: list[str], row: dict[str, Any]) -> None:
+    new = not path.is_file()
+    with path.open("a", newline="", encoding="utf-8") as f:
+        w = csv.DictWriter(f, fieldnames=columns)
+        if new:
+            w.writeheader()
+        w.writerow(row)
+
+
+def metrics_through(path: Path, iteration: int) -> str:
+    """The text of `metrics.csv` with complete rows through `iteration` only (a row being written
+    by the live trainer, or rows past the checkpoint, are left out)."""
+    text = path.read_text(encoding="utf-8")
+    if not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]
+    rows = list(csv.reader(io.StringIO(text)))
+    if not rows:
+        return ""
+    header, body = rows[0], rows[1:]
+    idx = header.index("iteration")
+    out = io.StringIO()
+    w = csv.writer(out, lineterminator="\n")
+    w.writerow(header)
+    w.writerows(r for r in body if r and int(r[idx]) <= iteration)
+    return out.getvalue()
+
+
+def snapshot(p: Paths, check: bool = False, eval_bin: str | None = None) -> dict[str, Any]:
+    """Copy the run's newest checkpoint, metrics and curve into the snapshot folder; returns what
+    was written (iteration, env steps, files)."""
+    run = p.run
+    if not run.latest.is_file():
+        raise CampaignError(f"campaign {p.cfg.name}: no checkpoint in {run.checkpoints} to snapshot")
+    data = run.latest.read_bytes()
+    _, payload = load_checkpoint(run.latest)
+    it, steps = int(payload["iteration"]), int(payload["env_steps"])
+    snap = p.snap
+    (snap / "milestones").mkdir(parents=True, exist_ok=True)
+    atomic_write_bytes(snap / "latest.pt", data)
+    atomic_write_text(snap / "metrics.csv", metrics_through(run.metrics, it))
+    for src in (run.config, run.command, p.sessions):
+        if src.is_file():
+            shutil.copyfile(src, snap / src.name)
+    _keep_milestones(p, snap / "milestones")
+    if check:
+        run_check_if_due(p, it, steps, eval_bin)
+    from stairdog.analysis.curve import plot_curve
+
+    plot_curve(snap / "metrics.csv", snap / "curve.png", title=f"campaign {p.cfg.name}: {p.cfg.run}", window=10)
+    atomic_write_text(snap / "README.md", campaign_table(p))
+    return {"iteration": it, "env_steps": steps, "snapshot": str(snap)}
+
+
+def _keep_milestones(p: Paths, out: Path) -> None:
+    """Copy, for each multiple of `milestone_env_steps` reached, the first checkpoint past it."""
+    have = {f.name for f in out.glob("model_*.pt")}
+    best: dict[int, tuple[int, Path]] = {}
+    for f in p.run.checkpoints.glob("model_*.pt"):
+        try:
+            it = int(f.stem.split("_")[1])
+        except (IndexError, ValueError):
+            continue
+        steps = it * _steps_per_iteration(p)
+        k = steps // p.cfg.milestone_env_steps
+        if k >= 1 and (k not in best or it < best[k][0]):
+            best[k] = (it, f)
+    for _, (it, f) in sorted(best.items()):
+        if f.name not in have:
+            atomic_write_bytes(out / f.name, f.read_bytes())
+
+
+def _steps_per_iteration(p: Paths) -> int:
+    doc = tomllib.loads(p.run.config.read_text())
+    r = doc["runner"]
+    return int(r["num_envs"]) * int(r["num_steps_per_env"])
+
+
+def run_check_if_due(p: Paths, it: int, steps: int, eval_bin: str | None) -> bool:
+    """The quick test-stairs check on the snapshot's checkpoint, when due; appends to checks.csv."""
+    checks = _read_csv(p.snap / "checks.csv")
+    last = max((int(r["env_steps"]) for r in checks), default=-(10**18))
+    if checks and steps - last < p.cfg.check_every_env_steps:
+        return False
+    tmp = p.state / "check"
+    tmp.mkdir(exist_ok=True)
+    onnx = tmp / f"model_{it}.onnx"
+    subprocess.run([sys.executable, "-m", "stairdog.export", str(p.snap / "latest.pt"), "--out", str(onnx)], check=True, cwd=p.root)
+    out = tmp / f"eval_{it}"
+    cmd = [eval_bin] if eval_bin else ["cargo", "run", "--release", "--quiet", "--bin", "eval", "--"]
+    cmd += [
+        "--policy",
+        str(onnx),
+        "--terrain",
+        p.cfg.check_terrains,
+        "--levels",
+        p.cfg.check_levels,
+        "--episodes",
+        str(p.cfg.check_episodes),
+        "--record",
+        "0",
+        "--out",
+        str(out),
+    ]
+    subprocess.run(["nice", "-n", "5", *cmd], check=True, cwd=p.root)
+    rows = _read_csv(out / "metrics.csv")
+    if not rows:
+        raise CampaignError(f"eval wrote no rows to {out / 'metrics.csv'}")
+    for r in rows:
+        n = int(r["episodes"])
+        _append_csv(
+            p.snap / "checks.csv",
+            CHECK_COLUMNS,
+            {
+                "iteration": it,
+                "env_steps": steps,
+                "terrain": r["terrain"],
+                "level": r["level"],
+                "episodes": n,
+                "success": r["success_rate"],
+                "fall": f"{int(r['falls']) / n:.3f}",
+                "timeout": f"{int(r['timeouts']) / n:.3f}",
+            },
+        )
+    return True
+
+
+def _f(s: str | None) -> float:
+    try:
+        return float(s) if s not in (None, "") else float("nan")
+    except ValueError:
+        return float("nan")
+
+
+def campaign_table(p: Paths) -> str:
+    """The campaign's README: its sessions, and per ~window of env steps the mean level, the goal
+    and fall rates of ended episodes per level, and the quick checks."""
+    cfg = p.cfg
+    rows = _read_csv(p.snap / "metrics.csv")
+    sessions = _read_csv(p.snap / "sessions.csv")
+    checks = _read_csv(p.snap / "checks.csv")
+    out = [f"# Campaign `{cfg.name}`: run `{cfg.run}`", ""]
+    if cfg.description:
+        out += [cfg.description, ""]
+    out += [
+        f"Config of the first start: `{cfg.config}`. Continue it with `tools/campaign.sh start` "
+        f"(`campaigns/{cfg.name}.toml`); this folder is written by `tools/campaign.sh snapshot`.",
+        "",
+        "## Sessions",
+        "",
+        "| started (UTC) | machine | threads | budget, s | from iteration | from env steps | to env steps | wall-clock, s |",
+        "|---|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    ends = [int(s["start_env_steps"]) for s in sessions[1:]] + [int(_f(rows[-1]["env_steps"])) if rows else 0]
+    for s, end in zip(sessions, ends):
+        it0 = int(s["start_iteration"])
+        seg = [r for r in rows if it0 < int(r["iteration"]) and _f(r["env_steps"]) <= end]
+        wall = (_f(seg[-1]["wall_s"]) - (_f(rows[it0 - 1]["wall_s"]) if it0 >= 1 and len(rows) >= it0 else 0.0)) if seg else 0.0
+        out.append(
+            f"| {s['started_utc']} | {s['machine']} | {s['threads']} | {s['budget_s']} | {it0} | "
+            f"{int(s['start_env_steps']):,} | {end:,} | {wall:,.0f} |"
+        )
+    if rows:
+        levels = sorted(int(c.rsplit("_", 1)[1]) for c in rows[0] if c.startswith("curriculum/ended_level_"))
+        out += ["", "## Training, per window of env steps", ""]
+        out.append(
+            "Ended episodes in the window, the share that reached the goal and that fell, the mean level at the "
+            "window's end, and per level goals / falls (share of that level's ended episodes; blank: none ended)."
+        )
+        out.append("")
+        head = "| env steps (M) | wall, h | episodes | goals | falls | level | " + " | ".join(f"L{lv}" for lv in levels) + " |"
+        out += [head, "|" + "---|" * (6 + len(levels))]
+        window = max(1, round(len(rows) / 12))
+        for a in range(0, len(rows), window):
+            seg = rows[a : a + window]
+            n = sum(_f(r["episode/count"]) for r in seg if _f(r["episode/count"]) == _f(r["episode/count"]))
+            goals = _wmean(seg, "episode/success")
+            falls = _wmean(seg, "episode/fall")
+            cells = []
+            for lv in levels:
+                m = sum(_f(r[f"curriculum/ended_level_{lv}"]) for r in seg if _f(r[f"curriculum/ended_level_{lv}"]) > 0)
+                if m == 0:
+                    cells.append("")
+                    continue
+                g = _wmean(seg, f"curriculum/success_level_{lv}", f"curriculum/ended_level_{lv}")
+                fl = _wmean(seg, f"curriculum/fall_level_{lv}", f"curriculum/ended_level_{lv}")
+                cells.append(f"{g:.2f} / {fl:.2f}")
+            x0, x1 = _f(seg[0]["env_steps"]) / 1e6, _f(seg[-1]["env_steps"]) / 1e6
+            out.append(
+                f"| {x0:.1f}-{x1:.1f} | {_f(seg[-1]['wall_s']) / 3600:.2f} | {n:.0f} | {goals:.2f} | {falls:.2f} | "
+                f"{_f(seg[-1]['curriculum/mean_level']):.2f} | " + " | ".join(cells) + " |"
+            )
+    out += ["", "## Quick test-stairs checks", ""]
+    if checks:
+        out.append(
+            f"`eval --terrain {cfg.check_terrains} --levels {cfg.check_levels} --episodes {cfg.check_episodes}` on the "
+            "checkpoint of that moment: success / falls per cell."
+        )
+        out.append("")
+        cells = sorted({(r["terrain"], int(r["level"])) for r in checks})
+        out.append("| env steps (M) | " + " | ".join(f"{t} L{lv}" for t, lv in cells) + " |")
+        out.append("|" + "---|" * (1 + len(cells)))
+        for steps in sorted({int(r["env_steps"]) for r in checks}):
+            at = {(r["terrain"], int(r["level"])): r for r in checks if int(r["env_steps"]) == steps}
+            vals = [f"{_f(at[c]['success']):.0%} / {_f(at[c]['fall']):.0%}" if c in at else "" for c in cells]
+            out.append(f"| {steps / 1e6:.1f} | " + " | ".join(vals) + " |")
+    else:
+        out.append("None yet (`tools/campaign.sh snapshot --check`).")
+    out += ["", "![curve](curve.png)", ""]
+    return "\n".join(out)
+
+
+def _wmean(rows: list[dict[str, str]], col: str, weight: str = "episode/count") -> float:
+    num = den = 0.0
+    for r in rows:
+        v, w = _f(r.get(col)), _f(r.get(weight))
+        if v == v and w == w and w > 0:
+            num += v * w
+            den += w
+    return num / den if den else float("nan")
+
+
+def status(p: Paths) -> dict[str, Any]:
+    """Whether the trainer runs, and the run's last metrics row."""
+    pid = running_pid(p)
+    rows = _read_csv(p.run.metrics) if p.run.metrics.is_file() else []
+    last = rows[-1] if rows else {}
+    return {
+        "campaign": p.cfg.name,
+        "run": str(p.run.root),
+        "running": pid is not None,
+        "pid": pid,
+        "iteration": int(last["iteration"]) if last else None,
+        "env_steps": int(last["env_steps"]) if last else None,
+        "env_steps_per_s": round(_f(last.get("perf/env_steps_per_s")), 1) if last else None,
+        "mean_level": round(_f(last.get("curriculum/mean_level")), 3) if last else None,
+        "goal_rate_last_20": round(_wmean(rows[-20:], "episode/success"), 3) if rows else None,
+        "fall_rate_last_20": round(_wmean(rows[-20:], "episode/fall"), 3) if rows else None,
+        "snapshot": str(p.snap),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m stairdog.campaign", description=__doc__.splitlines()[0])
+    ap.add_argument("action", choices=["start", "status", "snapshot", "stop"])
+    ap.add_argument("--campaign", help="campaigns/<NAME>.toml (default: the name in campaigns/current)")
+    ap.add_argument("--budget-s", type=int, help="start: wall-clock budget, s (default: the campaign's budget_s)")
+    ap.add_argument("--nice", type=int, help="start: niceness (default: the campaign's)")
+    ap.add_argument("--threads", type=int, help="start: env and torch threads (default: the campaign's; 0 all cores)")
+    ap.add_argument("--stop", action="store_true", help="snapshot: stop the trainer first (it saves a checkpoint)")
+    ap.add_argument("--check", action="store_true", help="snapshot: run the quick test-stairs check when due")
+    ap.add_argument("--eval-bin", help="snapshot --check: the eval binary (default: cargo run --release --bin eval)")
+    ap.add_argument("--foreground", action="store_true", help="start: wait for the trainer (for tests and scripts)")
+    args = ap.parse_args(argv)
+    try:
+        root = repo_root()
+        p = Paths(root, load_campaign(args.campaign, root))
+        if args.action == "start":
+            budget = args.budget_s if args.budget_s is not None else p.cfg.budget_s
+            if budget < 1:
+                raise CampaignError(f"--budget-s must be >= 1, got {budget}")
+            threads = p.cfg.threads if args.threads is None else args.threads
+            proc = start(p, budget, p.cfg.nice if args.nice is None else args.nice, threads, detach=not args.foreground)
+            if args.foreground:
+                return proc.wait()
+        elif args.action == "status":
+            print(json.dumps(status(p), indent=2))
+        elif args.action == "stop":
+            print("stopped" if stop(p) else "not running")
+        else:
+            if args.stop:
+                stop(p)
+            print(json.dumps(snapshot(p, check=args.check, eval_bin=args.eval_bin), indent=2))
+    except CampaignError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

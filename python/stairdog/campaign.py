@@ -273,7 +273,9 @@ def start(
     env["PYTHONUNBUFFERED"] = "1"
     if threads:
         env["OMP_NUM_THREADS"] = str(threads)
-    cmd = ["nice", "-n", str(nice), "timeout", "--signal=INT", f"--kill-after={KILL_AFTER_S}", str(budget_s), python, *train]
+    # --foreground: timeout signals only the trainer, once (in its default mode it signals the
+    # trainer and then the whole process group, and a second SIGINT stops the trainer mid-update).
+    cmd = ["nice", "-n", str(nice), "timeout", "--foreground", "--signal=INT", f"--kill-after={KILL_AFTER_S}", str(budget_s), python, *train]
     log = open(p.log, "a", encoding="utf-8")
     log.write(f"\n== {dt.datetime.now().isoformat(timespec='seconds')} {how}: {' '.join(cmd)}\n")
     log.flush()
@@ -283,16 +285,23 @@ def start(
     return proc
 
 
+def trainer_pid(pid: int) -> int:
+    """The python trainer under `timeout`'s pid (`pid` itself when it has no child)."""
+    try:
+        kids = [int(k) for t in Path(f"/proc/{pid}/task").iterdir() for k in (t / "children").read_text().split()]
+    except OSError:
+        kids = []
+    return kids[0] if kids else pid
+
+
 def stop(p: Paths, wait_s: float = KILL_AFTER_S) -> bool:
-    """SIGINT the trainer (it saves a checkpoint) and wait for it; False if it was not running."""
+    """SIGINT the trainer once (it finishes the env step or update it is in, saves a checkpoint
+    and exits) and wait for it; False if it was not running."""
     pid = running_pid(p)
     if pid is None:
         return False
-    # The pid is `timeout`'s; signalling its process group reaches the trainer too.
-    try:
-        os.killpg(pid, signal.SIGINT)
-    except (ProcessLookupError, PermissionError):
-        os.kill(pid, signal.SIGINT)
+    # Signal the trainer itself, not `timeout`, which would pass the signal on twice.
+    os.kill(trainer_pid(pid), signal.SIGINT)
     t0 = time.monotonic()
     while time.monotonic() - t0 < wait_s and running_pid(p) is not None:
         time.sleep(1.0)
@@ -494,9 +503,10 @@ def campaign_table(p: Paths) -> str:
                 g = _wmean(seg, f"curriculum/success_level_{lv}", f"curriculum/ended_level_{lv}")
                 fl = _wmean(seg, f"curriculum/fall_level_{lv}", f"curriculum/ended_level_{lv}")
                 cells.append(f"{g:.2f} / {fl:.2f}")
-            x0, x1 = _f(seg[0]["env_steps"]) / 1e6, _f(seg[-1]["env_steps"]) / 1e6
+            x0 = _f(rows[a - 1]["env_steps"]) / 1e6 if a else 0.0  # the window starts where the last ended
+            x1 = _f(seg[-1]["env_steps"]) / 1e6
             out.append(
-                f"| {x0:.1f}-{x1:.1f} | {_f(seg[-1]['wall_s']) / 3600:.2f} | {n:.0f} | {goals:.2f} | {falls:.2f} | "
+                f"| {x0:.2f}-{x1:.2f} | {_f(seg[-1]['wall_s']) / 3600:.2f} | {n:.0f} | {goals:.2f} | {falls:.2f} | "
                 f"{_f(seg[-1]['curriculum/mean_level']):.2f} | " + " | ".join(cells) + " |"
             )
     out += ["", "## Quick test-stairs checks", ""]

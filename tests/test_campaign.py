@@ -1,0 +1,147 @@
+"""`python -m stairdog.campaign`: a campaign carried across a Ctrl-C, a fresh clone (only the
+committed snapshot left) and a SIGKILL is one run: contiguous iterations and env steps in one
+metrics.csv, the learning rate and curriculum levels carried on, one session row per start."""
+
+from __future__ import annotations
+
+import csv
+import os
+import shutil
+import signal
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from stairdog import campaign
+from stairdog.campaign import CampaignError, Paths, load_campaign, metrics_through
+from stairdog.runs import load_checkpoint
+
+REPO = Path(__file__).resolve().parents[1]
+STEPS_PER_IT = 4 * 8
+
+
+def rows(path: Path) -> list[dict[str, str]]:
+    with path.open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def make_repo(root: Path) -> Paths:
+    (root / "campaigns").mkdir(parents=True)
+    (root / "configs").mkdir()
+    (root / "configs" / "tiny.toml").write_text(
+        f'base = "{REPO / "configs" / "stage1_pyramid_b.toml"}"\n'
+        "[task]\nvariants_per_level = 1\n"
+        "[ppo]\nnum_mini_batches = 1\nnum_learning_epochs = 1\n"
+        "[runner]\nnum_envs = 4\nnum_steps_per_env = 8\nsave_interval = 1\nthreads = 1\nprogress_bar = false\n"
+    )
+    (root / "campaigns" / "t.toml").write_text(
+        'config = "configs/tiny.toml"\nrun = "t"\nsnapshot = "policies/t/campaign"\nthreads = 1\nnice = 0\n'
+        "milestone_env_steps = 96\n"
+    )
+    return Paths(root, load_campaign("t", root))
+
+
+def wait_for(cond, what: str, timeout_s: float = 240.0) -> None:
+    t0 = time.monotonic()
+    while not cond():
+        if time.monotonic() - t0 > timeout_s:
+            raise AssertionError(f"timed out waiting for {what}")
+        time.sleep(0.2)
+
+
+def ckpt_iteration(path: Path) -> int:
+    try:
+        return int(load_checkpoint(path)[1]["iteration"])
+    except Exception:
+        return -1
+
+
+def test_a_campaign_is_one_run_across_ctrl_c_fresh_clone_and_sigkill(tmp_path):
+    p = make_repo(tmp_path / "repo")
+    start = lambda: campaign.start(p, budget_s=600, nice=0, threads=1, python=sys.executable)  # noqa: E731
+
+    # 1. Fresh start, then `stop` (one SIGINT): the trainer saves the iteration it completed.
+    proc = start()
+    wait_for(lambda: ckpt_iteration(p.run.latest) >= 3, "3 iterations")
+    assert campaign.stop(p)
+    assert proc.wait() == 130
+    it1 = ckpt_iteration(p.run.latest)
+    assert [int(r["iteration"]) for r in rows(p.run.metrics)] == list(range(1, it1 + 1))
+
+    # 2. Snapshot, then a fresh clone: nothing but the snapshot is left of the run.
+    info = campaign.snapshot(p)
+    assert info["iteration"] == it1 and info["env_steps"] == it1 * STEPS_PER_IT
+    for name in ("latest.pt", "metrics.csv", "config.toml", "command.txt", "sessions.csv", "curve.png", "README.md"):
+        assert (p.snap / name).is_file(), name
+    # The first checkpoint at or past each multiple of 96 env steps (3 iterations).
+    want = sorted(f"model_{3 * k}.pt" for k in range(1, it1 * STEPS_PER_IT // 96 + 1))
+    assert sorted(f.name for f in (p.snap / "milestones").iterdir()) == want
+    _, snap_ckpt = load_checkpoint(p.snap / "latest.pt")
+    shutil.rmtree(p.root / "runs")
+    proc = start()
+    wait_for(lambda: ckpt_iteration(p.run.latest) >= it1 + 2, "2 iterations after the restore")
+    # 3. SIGKILL the trainer right after a checkpoint: no chance to save or tidy up.
+    os.kill(campaign.trainer_pid(proc.pid), signal.SIGKILL)
+    proc.wait()
+    it2 = ckpt_iteration(p.run.latest)
+    assert it2 >= it1 + 2
+
+    # 4. Continue locally: the rows past the last checkpoint are dropped, the run goes on.
+    proc = start()
+    wait_for(lambda: ckpt_iteration(p.run.latest) >= it2 + 2, "2 iterations after the SIGKILL")
+    assert campaign.stop(p)
+    proc.wait()
+    end = ckpt_iteration(p.run.latest)
+    body = rows(p.run.metrics)
+    assert [int(r["iteration"]) for r in body] == list(range(1, end + 1))
+    assert [int(r["env_steps"]) for r in body] == [i * STEPS_PER_IT for i in range(1, end + 1)]
+    sessions = rows(p.sessions)
+    assert [int(s["start_iteration"]) for s in sessions] == [0, it1, it2]
+    assert len(p.run.command.read_text().splitlines()) == 3
+
+    # The restored run took the snapshot's learning rate and levels, not fresh ones: the first
+    # update after the restore moves the adaptive rate by at most one factor of 1.5 from it.
+    lr_snap = snap_ckpt["optimizer_state_dict"]["param_groups"][0]["lr"]
+    lr_next = float(body[it1]["losses/learning_rate"])
+    assert any(abs(lr_next - lr_snap * f) <= 1e-9 for f in (1 / 1.5, 1.0, 1.5)), (lr_snap, lr_next)
+    assert float(body[it1 - 1]["losses/learning_rate"]) == pytest.approx(lr_snap)
+    _, ckpt2 = load_checkpoint(p.run.checkpoints / f"model_{it1 + 1}.pt")
+    assert len(ckpt2["curriculum_levels"]) == 4
+
+
+def test_metrics_through_keeps_complete_rows_up_to_the_checkpoint(tmp_path):
+    f = tmp_path / "metrics.csv"
+    f.write_text("iteration,env_steps\n1,10\n2,20\n3,30\n4,4")  # row 4 half written
+    assert metrics_through(f, 3) == "iteration,env_steps\n1,10\n2,20\n3,30\n"
+    assert metrics_through(f, 2) == "iteration,env_steps\n1,10\n2,20\n"
+
+
+def test_bad_campaign_files_are_clear_errors(tmp_path):
+    (tmp_path / "campaigns").mkdir()
+    with pytest.raises(CampaignError, match="no --campaign given"):
+        load_campaign(None, tmp_path)
+    with pytest.raises(CampaignError, match="no campaign 'x'"):
+        load_campaign("x", tmp_path)
+    bad = {
+        "typo": ('config = "c"\nrun = "r"\nsnapshot = "s"\nbudget = 5\n', "unknown key"),
+        "missing": ('config = "c"\nrun = "r"\n', "missing key.*snapshot"),
+        "type": ('config = "c"\nrun = "r"\nsnapshot = "s"\nthreads = "2"\n', "threads = '2' must be a int"),
+        "range": ('config = "c"\nrun = "r"\nsnapshot = "s"\nbudget_s = 0\n', "budget_s must be >= 1"),
+    }
+    for name, (text, msg) in bad.items():
+        (tmp_path / "campaigns" / f"{name}.toml").write_text(text)
+        with pytest.raises(CampaignError, match=msg):
+            load_campaign(name, tmp_path)
+
+
+def test_snapshot_without_a_checkpoint_is_refused_and_a_reused_pid_is_not_a_trainer(tmp_path):
+    p = make_repo(tmp_path / "repo")
+    with pytest.raises(CampaignError, match="no checkpoint"):
+        campaign.snapshot(p)
+    p.state.mkdir(parents=True)
+    p.pid_file.write_text(f"{os.getpid()}\n")  # alive, but pytest, not a trainer
+    assert campaign.running_pid(p) is None
+    p.pid_file.write_text("999999999\n")  # no such process
+    assert campaign.running_pid(p) is None

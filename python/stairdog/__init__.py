@@ -1,6 +1,8 @@
 """stairdog: a Rust simulator and a PPO learner teaching a Unitree Go2 to climb stairs.
 
-`from stairdog import VecEnv` gives the Rust environment (`stairdog._native.VecEnv`). The
+`from stairdog import VecEnv` gives the Rust environment (`stairdog._native.VecEnv`);
+`stairdog.make_vec("Stairdog-Straight-v0", num_envs=64)` the same as a Gymnasium vector env
+(stairdog.vector). The
 extension is imported only when `VecEnv` is first asked for, so the pure-Python modules (config,
 analysis, export) work without it; asking for `VecEnv` without a built extension raises an
 ImportError that says how to build it.
@@ -12,7 +14,7 @@ from typing import Any
 
 __version__ = "0.1.0"
 
-__all__ = ["VecEnv", "__version__"]
+__all__ = ["VecEnv", "make_vec", "__version__"]
 
 _BUILD_HINT = (
     "stairdog.VecEnv needs the compiled extension stairdog._native, which is not built or not importable. "
@@ -21,6 +23,11 @@ _BUILD_HINT = (
 
 
 def __getattr__(name: str) -> Any:
+    if name == "make_vec":
+        from stairdog.vector import make_vec
+
+        globals()["make_vec"] = make_vec
+        return make_vec
     if name == "VecEnv":
         try:
             from stairdog._native import VecEnv

@@ -98,6 +98,11 @@ class VecEnv:
         """
     def reset(self) -> NDArray[np.float32]:
         """Reset every env; returns observations float32 [num_envs, obs_dim]."""
+    def final_observations(self) -> tuple[NDArray[np.int64], NDArray[np.float32]]:
+        """(indices int64 [K], observations float32 [K, obs_dim]) of the K envs whose episode
+        ended in the last step: each one's last observation before its automatic reset
+        (noise-free; zeros after a non-finite reset). Gymnasium's `final_obs`.
+        """
     def step(
         self, actions: NDArray[np.float32]
     ) -> tuple[

@@ -2,9 +2,12 @@
 
     python -m stairdog.train --config configs/stage1_pyramid.toml [--num-envs N] [--device cuda|cpu]
         [--max-iterations N] [--run-name NAME] [--runs-dir DIR] [--seed S] [--init-from CHECKPOINT]
+        [--set KEY=VALUE ...]
     python -m stairdog.train --resume RUN [--num-envs N] [--device D] [--max-iterations N] [--threads T]
 
-A fresh run writes `runs/<name>/` (see stairdog.runs). `--init-from` starts a fresh run from
+`--config` takes a file or a task name (`Stairdog-Pyramid-v0`, see stairdog.tasks); `--set
+reward.weights.termination=-100 --set runner.num_envs=512` overrides any key of it, checked like
+the file. A fresh run writes `runs/<name>/` (see stairdog.runs). `--init-from` starts a fresh run from
 another run's policy (stage 2 from stage 1); `--resume` continues a run from its latest checkpoint
 with the config saved in it, the command-line overrides above applied.
 
@@ -26,6 +29,7 @@ import torch
 from stairdog.config import ConfigError, RunnerCfg, load_config, resolved_config_text
 from stairdog.runner import EXIT_INTERRUPTED, Trainer  # noqa: F401 (EXIT_INTERRUPTED is part of the CLI)
 from stairdog.runs import CheckpointError, RunDir, RunError, atomic_write_text, load_checkpoint
+from stairdog.tasks import overridden, parse_sets
 
 EnvFactory = Callable[..., Any]
 """`make_env(config_path, num_envs, seed=..., threads=...)` -> an object with the VecEnv interface."""
@@ -42,7 +46,7 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     """Command-line arguments."""
     p = argparse.ArgumentParser(prog="python -m stairdog.train", description=__doc__.split("\n")[0])
     src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--config", help="TOML config (env tables + [ppo] + [runner])")
+    src.add_argument("--config", help="TOML config (env tables + [ppo] + [runner]) or a task name")
     src.add_argument("--resume", metavar="RUN", help="continue this run (a folder, or a name under --runs-dir)")
     p.add_argument("--num-envs", type=int, help="override runner.num_envs")
     p.add_argument("--device", help="override runner.device: cpu, cuda, cuda:N or auto")
@@ -52,9 +56,10 @@ def parse_args(argv: list[str]) -> argparse.Namespace:
     p.add_argument("--runs-dir", help="override runner.runs_dir")
     p.add_argument("--seed", type=int, help="override runner.seed")
     p.add_argument("--threads", type=int, help="override runner.threads (env worker threads; 0: all cores)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a config key (repeatable)")
     args = p.parse_args(argv)
-    if args.resume and (args.init_from or args.run_name):
-        p.error("--resume continues a run as it is; --init-from and --run-name apply to new runs only")
+    if args.resume and (args.init_from or args.run_name or args.set):
+        p.error("--resume continues a run as it is; --init-from, --run-name and --set apply to new runs only")
     return args
 
 
@@ -99,7 +104,11 @@ def main(
     argv = sys.argv[1:] if argv is None else list(argv)
     args = parse_args(argv)
     try:
-        return _run(args, argv, make_env or native_env, on_iteration)
+        if args.resume:
+            return _run(args, argv, make_env or native_env, on_iteration)
+        with overridden(args.config, parse_sets(args.set)) as path:
+            args.config = str(path)
+            return _run(args, argv, make_env or native_env, on_iteration)
     except (ConfigError, CheckpointError, RunError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
@@ -125,7 +134,10 @@ def _run(args: argparse.Namespace, argv: list[str], make_env: EnvFactory, on_ite
     device = resolve_device(runner.device)
 
     start_it = int(resume[1]["iteration"]) if resume else 0
-    env = make_env(str(env_config), runner.num_envs, seed=env_seed(runner.seed, start_it), threads=runner.threads)
+    try:
+        env = make_env(str(env_config), runner.num_envs, seed=env_seed(runner.seed, start_it), threads=runner.threads)
+    except ValueError as e:  # the env's config errors name the file and key
+        raise ConfigError(str(e)) from None
     trainer = Trainer(env, cfg.ppo, runner, device, on_iteration=on_iteration)
     if resume:
         trainer.resume(*resume)

@@ -204,6 +204,25 @@ impl VecEnv {
         Ok(obs)
     }
 
+    /// (indices int64 [K], observations float32 [K, obs_dim]) of the K envs whose episode ended
+    /// in the last step: each one's last observation before its automatic reset (noise-free;
+    /// zeros after a non-finite reset).
+    fn final_observations<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray2<f32>>)> {
+        let d = self.inner.obs_dim();
+        let (mut idx, mut flat) = (Vec::new(), Vec::new());
+        for (i, o) in self.inner.final_obs() {
+            idx.push(i as i64);
+            flat.extend_from_slice(o);
+        }
+        let k = idx.len();
+        let obs = numpy::ndarray::Array2::from_shape_vec((k, d), flat)
+            .map_err(|e| PyValueError::new_err(format!("final observations: {e}")))?;
+        Ok((PyArray1::from_vec(py, idx), PyArray2::from_owned_array(py, obs)))
+    }
+
     /// Step with actions float32 [num_envs, 12]; returns (obs, rewards, terminated, truncated, info).
     #[allow(clippy::type_complexity)]
     fn step<'py>(

@@ -161,6 +161,9 @@ pub struct Env {
     per_term: Vec<f32>,
     /// The episode that ended in the last step, if any.
     pub finished: Option<EpisodeStats>,
+    /// When `finished` is set: the observation of the episode's last state, before the reset
+    /// (noise-free; zeros after a non-finite reset, whose state is not an observation).
+    final_obs: Vec<f32>,
     /// Non-finite resets so far.
     pub non_finite_resets: u64,
     /// Per-phase time, accumulated when `Shared::profile` is on.
@@ -209,6 +212,7 @@ impl Env {
             time_limit_steps,
             per_term: vec![0.0; sh.rewards.len()],
             finished: None,
+            final_obs: Vec::new(),
             non_finite_resets: 0,
             times: PhaseTimes::default(),
         };
@@ -327,6 +331,8 @@ impl Env {
         if status == StepStatus::NonFinite {
             self.non_finite_resets += 1;
             self.finish(sh, EndReason::NonFinite, 0.0, 0.0);
+            self.final_obs.clear();
+            self.final_obs.resize(obs.len(), 0.0);
             self.reset_episode(sh);
             self.write_obs(sh, obs);
             return StepOut {
@@ -401,6 +407,7 @@ impl Env {
                 EndReason::TimeOut
             };
             self.finish(sh, reason, d_goal, yaw_err.abs());
+            self.write_final_obs(sh, obs.len());
             self.reset_episode(sh);
             self.times.reset_ns += clock.lap();
         }
@@ -436,6 +443,27 @@ impl Env {
                 .min(sh.bank.num_levels() - 1);
         }
         self.finished = Some(stats);
+    }
+
+    /// The last observation of the episode that ended in the last step, if one did (see
+    /// `final_obs`).
+    pub fn final_obs(&self) -> Option<&[f32]> {
+        self.finished.as_ref().map(|_| self.final_obs.as_slice())
+    }
+
+    fn write_final_obs(&mut self, sh: &Shared, dim: usize) {
+        let mut buf = std::mem::take(&mut self.final_obs);
+        buf.resize(dim, 0.0);
+        let inp = ObsInput {
+            state: self.world.state(),
+            terrain: &self.slot.terrain,
+            goal: self.goal,
+            last_action: &self.last_action,
+            default_q: &sh.default_q,
+        };
+        // No noise: the draw would shift this env's random stream, and with it every later episode.
+        write_obs(&mut buf, &inp, &sh.cfg.obs, None);
+        self.final_obs = buf;
     }
 
     /// Write the observation of the current state into `obs`.

@@ -222,6 +222,15 @@ impl VecEnv {
         Ok(self.info())
     }
 
+    /// (env index, last observation before its reset) of every env whose episode ended in the
+    /// last step (Gymnasium's `final_obs`).
+    pub fn final_obs(&self) -> impl Iterator<Item = (usize, &[f32])> {
+        self.envs
+            .iter()
+            .enumerate()
+            .filter_map(|(i, e)| e.final_obs().map(|o| (i, o)))
+    }
+
     /// Episodes that ended in the last step.
     pub fn finished(&self) -> impl Iterator<Item = &EpisodeStats> {
         self.envs.iter().filter_map(|e| e.finished.as_ref())

@@ -33,38 +33,110 @@ pub struct EnvCfg {
 }
 
 impl EnvCfg {
-    /// Check cross-field consistency; called by the loaders.
+    /// Check every value and the cross-field consistency; called by the loaders, so that a bad
+    /// value is an error naming its key at load time, never a panic in a worker later.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        let bad =
+            |key: &str, v: f64, why: &str| Err(ConfigError::Invalid(format!("{key} = {v} {why}")));
+        let positive = |key: &str, v: f32| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                bad(key, v as f64, "must be a finite number > 0")
+            }
+        };
+        let non_negative = |key: &str, v: f32| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                bad(key, v as f64, "must be a finite number >= 0")
+            }
+        };
+        let finite = |key: &str, v: f32| {
+            if v.is_finite() {
+                Ok(())
+            } else {
+                bad(key, v as f64, "must be finite")
+            }
+        };
+        let count = |key: &str, v: usize, max: usize| {
+            if (1..=max).contains(&v) {
+                Ok(())
+            } else {
+                bad(key, v as f64, &format!("must be in 1..={max}"))
+            }
+        };
+        self.sim.validate().map_err(|e| match e {
+            stairdog_sim::SimError::Config(m) => ConfigError::Invalid(format!("sim.{m}")),
+            other => ConfigError::Invalid(format!("sim: {other}")),
+        })?;
         let t = &self.task;
         if t.terrains.is_empty() {
             return Err(ConfigError::Invalid("task.terrains is empty".into()));
         }
-        if t.episode_length_s.is_nan() || t.episode_length_s <= 0.0 {
+        positive("task.episode_length_s", t.episode_length_s)?;
+        if t.episode_length_s / self.step_dt_s() > 1.0e7 {
+            return bad(
+                "task.episode_length_s",
+                t.episode_length_s as f64,
+                "is over 10^7 control steps",
+            );
+        }
+        positive("task.goal_pos_tolerance_m", t.goal_pos_tolerance_m)?;
+        positive("task.goal_yaw_tolerance_rad", t.goal_yaw_tolerance_rad)?;
+        positive("task.max_tilt_rad", t.max_tilt_rad)?;
+        non_negative("task.spawn_clearance_m", t.spawn_clearance_m)?;
+        count("task.variants_per_level", t.variants_per_level, 64)?;
+        positive("action.scale", self.action.scale)?;
+        positive("action.clip", self.action.clip)?;
+        let o = &self.obs;
+        for (k, v) in [
+            ("obs.noise_lin_vel", o.noise_lin_vel),
+            ("obs.noise_ang_vel", o.noise_ang_vel),
+            ("obs.noise_gravity", o.noise_gravity),
+            ("obs.noise_joint_pos", o.noise_joint_pos),
+            ("obs.noise_joint_vel", o.noise_joint_vel),
+            ("obs.noise_height", o.noise_height),
+            ("obs.foot_ring_radius_m", o.foot_ring_radius_m),
+        ] {
+            non_negative(k, v)?;
+        }
+        for (k, v) in [
+            ("obs.scale_lin_vel", o.scale_lin_vel),
+            ("obs.scale_ang_vel", o.scale_ang_vel),
+            ("obs.scale_joint_vel", o.scale_joint_vel),
+            ("obs.grid_height_offset_m", o.grid_height_offset_m),
+        ] {
+            finite(k, v)?;
+        }
+        positive("obs.grid_resolution_m", o.grid_resolution_m)?;
+        positive("obs.height_clip_m", o.height_clip_m)?;
+        positive("obs.goal_clip_m", o.goal_clip_m)?;
+        count("curriculum.num_levels", self.curriculum.num_levels, 100)?;
+        if self.curriculum.num_levels != self.terrain.train_levels {
             return Err(ConfigError::Invalid(format!(
-                "task.episode_length_s = {} must be > 0",
-                t.episode_length_s
+                "curriculum.num_levels = {} differs from terrain.train_levels = {}: the curriculum \
+                 walks the terrain's training levels, so the two must agree",
+                self.curriculum.num_levels, self.terrain.train_levels
             )));
         }
-        if !(t.goal_pos_tolerance_m > 0.0 && t.goal_yaw_tolerance_rad > 0.0) {
-            return Err(ConfigError::Invalid(
-                "task goal tolerances must be > 0".into(),
-            ));
+        let r = &self.reward;
+        for (k, v) in [
+            ("reward.sigma_nav_coarse_m", r.sigma_nav_coarse_m),
+            ("reward.sigma_nav_fine_m", r.sigma_nav_fine_m),
+            ("reward.sigma_heading_m", r.sigma_heading_m),
+            ("reward.sigma_center_m", r.sigma_center_m),
+            ("reward.sigma_path_m", r.sigma_path_m),
+        ] {
+            positive(k, v)?;
         }
-        if t.variants_per_level == 0 {
-            return Err(ConfigError::Invalid(
-                "task.variants_per_level must be >= 1".into(),
-            ));
-        }
-        if self.action.scale.is_nan() || self.action.scale <= 0.0 {
-            return Err(ConfigError::Invalid(format!(
-                "action.scale = {} must be > 0",
-                self.action.scale
-            )));
-        }
-        if self.curriculum.num_levels == 0 {
-            return Err(ConfigError::Invalid(
-                "curriculum.num_levels must be >= 1".into(),
-            ));
+        for (k, v) in [
+            ("reward.soft_joint_pos_limit", r.soft_joint_pos_limit),
+            ("reward.soft_joint_vel_limit", r.soft_joint_vel_limit),
+        ] {
+            if !(v > 0.0 && v <= 1.0) {
+                return bad(k, v as f64, "must be in (0, 1]");
+            }
         }
         let bar = self.curriculum.demote_below_progress;
         if !(0.0..=1.0).contains(&bar) {

@@ -1,0 +1,135 @@
+"""Named tasks and config overrides, shared by `train`, `campaign` and `make_vec`.
+
+A task is a name for a shipped config (`Stairdog-Straight-v0` is `configs/stage2_straight.toml`);
+everything that takes a config takes a task name or a path. Overrides (`--set key=value` on the
+command line, a dict from Python) are written as a small TOML file whose `base` is the config,
+so they go through the same loaders as the file itself: an unknown key or a bad value is the
+same error, naming the key.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+import tomllib
+from pathlib import Path
+from typing import Any, Iterator, Mapping
+
+from stairdog.config import ConfigError, _toml_value
+
+TASKS: dict[str, str] = {
+    "Stairdog-Pyramid-v0": "stage1_pyramid.toml",
+    "Stairdog-Straight-v0": "stage2_straight.toml",
+    "Stairdog-LShaped-v0": "stage2_lshaped.toml",
+    "Stairdog-Spiral-v0": "stage2_spiral.toml",
+    "Stairdog-Eval-v0": "eval.toml",
+}
+"""Task name -> file in `configs/`: stage 1 on pyramids, stage 2 per indoor stair type, and the
+evaluation protocol's env settings."""
+
+
+def configs_dir() -> Path:
+    """The shipped `configs/` folder (the repository's, next to the package source)."""
+    here = Path(__file__).resolve()
+    for cand in (here.parents[2] / "configs", Path.cwd() / "configs"):
+        if cand.is_dir():
+            return cand
+    raise ConfigError(f"cannot find the shipped configs/ folder (looked next to {here.parents[2]} and in {Path.cwd()})")
+
+
+def resolve_task(name_or_path: str | os.PathLike[str]) -> Path:
+    """A task name's config file, or the given path; an unknown name that is no file is an error
+    listing the tasks."""
+    s = str(name_or_path)
+    if s in TASKS:
+        return configs_dir() / TASKS[s]
+    p = Path(s)
+    if p.is_file():
+        return p
+    raise ConfigError(f"{s!r} is neither a task ({', '.join(TASKS)}) nor a config file")
+
+
+def parse_value(text: str) -> Any:
+    """A `--set` value: TOML (`-100`, `true`, `["straight"]`, `"a b"`), else the bare string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def parse_sets(items: list[str]) -> dict[str, Any]:
+    """`["reward.weights.termination=-100", ...]` -> `{"reward.weights.termination": -100.0, ...}`."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not key or any(not part for part in key.split(".")):
+            raise ConfigError(f"--set {item!r}: expected KEY=VALUE with a dotted key, e.g. runner.num_envs=512")
+        out[key] = parse_value(value.strip())
+    return out
+
+
+def nest(overrides: Mapping[str, Any]) -> dict[str, Any]:
+    """Dotted keys (`{"a.b": 1}`) and nested dicts (`{"a": {"b": 1}}`) as one nested dict."""
+    out: dict[str, Any] = {}
+    for key, value in overrides.items():
+        parts = str(key).split(".")
+        cur = out
+        for i, part in enumerate(parts[:-1]):
+            nxt = cur.setdefault(part, {})
+            if not isinstance(nxt, dict):
+                raise ConfigError(f"override {'.'.join(parts[: i + 1])} is both a value and a table")
+            cur = nxt
+        if isinstance(value, Mapping):
+            sub = nest(value)
+            if isinstance(cur.get(parts[-1]), dict):
+                cur[parts[-1]].update(sub)
+            else:
+                cur[parts[-1]] = sub
+        else:
+            cur[parts[-1]] = value
+    return out
+
+
+def _key(k: str) -> str:
+    return k if k and all(c.isalnum() or c in "_-" for c in k) else _toml_value(k)
+
+
+def overrides_toml(base: Path, overrides: Mapping[str, Any]) -> str:
+    """A TOML document `base = <base>` with the overrides as tables."""
+    lines = [f"base = {_toml_value(str(Path(base).resolve()))}"]
+
+    def emit(table: dict[str, Any], prefix: str) -> None:
+        scalars = {k: v for k, v in table.items() if not isinstance(v, dict)}
+        if scalars:
+            lines.append(f"\n[{prefix}]")
+            for k, v in scalars.items():
+                try:
+                    lines.append(f"{_key(k)} = {_toml_value(v)}")
+                except TypeError as e:
+                    raise ConfigError(f"override {prefix}.{k} = {v!r}: {e}") from None
+        for k, v in table.items():
+            if isinstance(v, dict):
+                emit(v, f"{prefix}.{_key(k)}")
+
+    tree = nest(overrides)
+    for k, v in tree.items():
+        if not isinstance(v, dict):
+            raise ConfigError(f"override {k} = {v!r}: top-level keys are tables (e.g. runner.num_envs), not values")
+        emit(v, _key(k))
+    return "\n".join(lines) + "\n"
+
+
+@contextlib.contextmanager
+def overridden(config: str | os.PathLike[str], overrides: Mapping[str, Any] | None) -> Iterator[Path]:
+    """The task's or file's config with `overrides` applied, as a file that exists inside the
+    block (the config itself when there are none)."""
+    path = resolve_task(config)
+    if not overrides:
+        yield path
+        return
+    with tempfile.TemporaryDirectory(prefix="stairdog-set-") as d:
+        out = Path(d) / f"{path.stem}+overrides.toml"
+        out.write_text(overrides_toml(path, overrides))
+        yield out

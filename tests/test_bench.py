@@ -138,7 +138,7 @@ def test_side_by_side_on_the_stairs_both_engines_keep_every_robot_up():
 def test_mujoco_friction_setting_decides_whether_it_stands_like_ours(elliptic):
     """Standing 2 s on flat ground: with Menagerie's friction (elliptic cones, impratio 100) MuJoCo's
     Go2 holds its hips and height as ours does; with MuJoCo's defaults its feet creep outwards."""
-    mujoco = pytest.importorskip("mujoco")
+    pytest.importorskip("mujoco")
     sim = SimBatch(1, 1, "flat", "stand")
     model = bench.build_mujoco_model(sim, elliptic=elliptic)
     targets = bench.all_targets(sim, 100)

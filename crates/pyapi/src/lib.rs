@@ -220,7 +220,10 @@ impl VecEnv {
         let k = idx.len();
         let obs = numpy::ndarray::Array2::from_shape_vec((k, d), flat)
             .map_err(|e| PyValueError::new_err(format!("final observations: {e}")))?;
-        Ok((PyArray1::from_vec(py, idx), PyArray2::from_owned_array(py, obs)))
+        Ok((
+            PyArray1::from_vec(py, idx),
+            PyArray2::from_owned_array(py, obs),
+        ))
     }
 
     /// Step with actions float32 [num_envs, 12]; returns (obs, rewards, terminated, truncated, info).

@@ -102,6 +102,8 @@ impl Shared {
         mode: Mode,
     ) -> Result<Self, crate::EnvError> {
         let rewards = RewardTable::new(&cfg.reward)?;
+        cfg.randomization
+            .validate(cfg.sim.decimation, Some(model.links()[0].mass_kg as f32))?;
         let default_q = model.default_pose();
         let mut q_soft_limits = [[0.0; 2]; 12];
         let mut qd_soft_limits = [0.0; 12];
@@ -126,6 +128,12 @@ impl Shared {
             profile: false,
         })
     }
+}
+
+/// Whether this batch's envs randomize their physics (training, or evaluation when asked).
+fn randomizes(sh: &Shared) -> bool {
+    let r = &sh.cfg.randomization;
+    r.enabled && (sh.mode == Mode::Train || r.in_eval)
 }
 
 /// Per-step outputs of one env.
@@ -168,6 +176,11 @@ pub struct Env {
     pub non_finite_resets: u64,
     /// Per-phase time, accumulated when `Shared::profile` is on.
     pub times: PhaseTimes,
+    /// Domain randomization's own random stream (so turning it on changes no other draw).
+    dr_rng: ChaCha8Rng,
+    /// Control steps between pushes (0: none), and since the last one.
+    push_every: u32,
+    since_push: u32,
 }
 
 impl Env {
@@ -215,6 +228,13 @@ impl Env {
             final_obs: Vec::new(),
             non_finite_resets: 0,
             times: PhaseTimes::default(),
+            dr_rng: ChaCha8Rng::seed_from_u64(seed ^ 0xD0_0A1D_5EED_u64),
+            push_every: if randomizes(sh) {
+                sh.cfg.randomization.push_every_steps(sh.cfg.step_dt_s())
+            } else {
+                0
+            },
+            since_push: 0,
         };
         env.reset_episode(sh);
         env
@@ -268,6 +288,17 @@ impl Env {
             self.world.set_terrain(&slot.shapes);
         }
         self.slot = slot;
+        if randomizes(sh) {
+            let d = sh.cfg.randomization.draw(&mut self.dr_rng);
+            // Validated with the config (Shared::new), so the draws are in range.
+            self.world
+                .set_variation(d.variation)
+                .expect("randomization ranges are validated at load");
+            self.world
+                .set_action_delay(d.delay_steps)
+                .expect("the delay range is validated against sim.decimation");
+            self.since_push = 0;
+        }
         let t = &self.slot.terrain;
         let spawn = match sh.mode {
             Mode::Train => t.spawn_train(&mut self.rng),
@@ -324,6 +355,14 @@ impl Env {
             target[j] = sh.default_q[j] + cfg.action.scale * a[j];
         }
         self.world.set_joint_targets(&target);
+        if self.push_every > 0 {
+            self.since_push += 1;
+            if self.since_push >= self.push_every {
+                self.since_push = 0;
+                let dv = sh.cfg.randomization.push(&mut self.dr_rng);
+                self.world.push_base(dv);
+            }
+        }
         let mut clock = Lap::start(sh.profile);
         let status = self.world.step();
         self.times.physics_ns += clock.lap();
@@ -443,6 +482,11 @@ impl Env {
                 .min(sh.bank.num_levels() - 1);
         }
         self.finished = Some(stats);
+    }
+
+    /// The randomized physics of the current episode and its action delay, physics steps.
+    pub fn physics_variation(&self) -> (&stairdog_sim::PhysicsVariation, u32) {
+        (self.world.variation(), self.world.action_delay())
     }
 
     /// The last observation of the episode that ended in the last step, if one did (see

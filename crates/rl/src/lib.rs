@@ -13,6 +13,7 @@ pub mod geom;
 pub mod metrics;
 pub mod obs;
 pub mod policy;
+pub mod randomization;
 pub mod record;
 pub mod reward;
 pub mod vec_env;

@@ -41,6 +41,7 @@ mod physics;
 mod state;
 mod terrain_shapes;
 mod urdf;
+mod variation;
 mod world;
 
 #[cfg(test)]
@@ -57,4 +58,5 @@ pub use model::{
 pub use stairdog_terrain::Pose;
 pub use state::{Contacts, ResetState, RobotState, StepStatus};
 pub use terrain_shapes::TerrainShapes;
+pub use variation::PhysicsVariation;
 pub use world::World;

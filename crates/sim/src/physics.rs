@@ -40,7 +40,13 @@ pub(crate) struct Physics {
 
 impl Physics {
     /// A fresh world: the robot at zero joint angles with its base at the origin, at rest.
-    pub fn new(model: &RobotModel, cfg: &SimCfg, terrain: Option<&TerrainShapes>) -> Physics {
+    /// `base_mass` changes the base link's mass (added kg) and centre of mass (offset, m).
+    pub fn new(
+        model: &RobotModel,
+        cfg: &SimCfg,
+        terrain: Option<&TerrainShapes>,
+        base_mass: (f32, [f32; 3]),
+    ) -> Physics {
         let mut world = PhysicsWorld {
             gravity: Vector::new(0.0, 0.0, -cfg.gravity_m_s2),
             ..Default::default()
@@ -77,9 +83,14 @@ impl Physics {
                 let joint = &model.joints()[j];
                 poses[b] = poses[joint.parent_body] * to_rapier(&joint.origin);
             }
+            let props = if b == 0 {
+                varied_mass_properties(link, base_mass.0, base_mass.1)
+            } else {
+                mass_properties(link)
+            };
             let body = RigidBodyBuilder::dynamic()
                 .pose(poses[b])
-                .additional_mass_properties(mass_properties(link))
+                .additional_mass_properties(props)
                 .can_sleep(false);
             bodies[b] = world.insert_body(body);
             for shape in &link.shapes {
@@ -369,6 +380,38 @@ impl Physics {
         (Vector::new(v[0], v[1], v[2]), Vector::new(v[3], v[4], v[5]))
     }
 
+    /// Adds `dv` (m/s, world frame) to the base's linear velocity: a push.
+    pub fn add_base_velocity(&mut self, dv: [f32; 3]) {
+        let mb = self
+            .world
+            .multibody_joints
+            .get_multibody_mut(self.multibody)
+            .expect("the multibody exists");
+        let mut v = mb.generalized_velocity_mut();
+        for i in 0..3 {
+            v[i] += dv[i];
+        }
+        mb.update_rigid_bodies(&mut self.world.bodies, true);
+    }
+
+    /// Total mass of the robot's bodies, kg.
+    pub fn total_mass_kg(&self) -> f32 {
+        self.bodies
+            .iter()
+            .map(|&h| self.world.bodies[h].mass())
+            .sum()
+    }
+
+    /// Friction coefficients of every collider in the world (robot and terrain).
+    #[cfg(test)]
+    pub fn frictions(&self) -> Vec<f32> {
+        self.world
+            .colliders
+            .iter()
+            .map(|(_, c)| c.friction())
+            .collect()
+    }
+
     /// `diag(M^-1)` of the 12 joints at the current configuration, 1/(kg m^2), with the base
     /// free: the joint acceleration a unit torque on that joint alone produces.
     pub fn joint_inverse_inertia(&mut self) -> [f32; NUM_JOINTS] {
@@ -390,6 +433,29 @@ fn mass_properties(link: &Link) -> MassProperties {
         Vector::from(link.com_m.map(|v| v as f32)),
         link.mass_kg as f32,
         Vector::from(principal.map(|v| v as f32)),
+        Rotation::from_xyzw(x, y, z, w),
+    )
+}
+
+/// `mass_properties(link)` with `added_kg` more mass (inertia scaled in proportion) and the centre
+/// of mass moved by `com_offset_m` (body frame). The identity (0, zero) gives exactly the same.
+fn varied_mass_properties(link: &Link, added_kg: f32, com_offset_m: [f32; 3]) -> MassProperties {
+    if added_kg == 0.0 && com_offset_m == [0.0; 3] {
+        return mass_properties(link);
+    }
+    let (principal, axes) = symmetric_eigen(&link.inertia_kg_m2);
+    let [x, y, z, w] = quat_from_matrix(&axes).map(|v| v as f32);
+    let mass = link.mass_kg as f32;
+    let scale = (mass + added_kg) / mass;
+    let com = link.com_m.map(|v| v as f32);
+    MassProperties::with_principal_inertia_frame(
+        Vector::new(
+            com[0] + com_offset_m[0],
+            com[1] + com_offset_m[1],
+            com[2] + com_offset_m[2],
+        ),
+        mass + added_kg,
+        Vector::from(principal.map(|v| v as f32 * scale)),
         Rotation::from_xyzw(x, y, z, w),
     )
 }

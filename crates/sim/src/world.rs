@@ -8,11 +8,13 @@ use stairdog_terrain::Pose;
 use crate::actuator::{Actuator, Drive, Spring};
 use crate::cfg::{PdMode, SimCfg};
 use crate::contacts::ContactAccumulator;
+use crate::error::SimError;
 use crate::frames::from_rapier;
 use crate::model::{NUM_BODIES, NUM_JOINTS, RobotModel};
 use crate::physics::Physics;
 use crate::state::{Contacts, ResetState, RobotState, StepStatus};
 use crate::terrain_shapes::TerrainShapes;
+use crate::variation::PhysicsVariation;
 
 /// Base height of a new world, metres: the default pose's feet hang about 7 cm above z = 0.
 const INITIAL_BASE_HEIGHT_M: f32 = 0.4;
@@ -21,11 +23,21 @@ const INITIAL_BASE_HEIGHT_M: f32 = 0.4;
 /// 0.4 m above the origin, and no terrain: call [`World::set_terrain`] and [`World::reset`].
 pub struct World {
     model: Arc<RobotModel>,
+    /// The settings the world was made with.
+    base_cfg: SimCfg,
+    /// `base_cfg` with the variation applied: what the physics runs on.
     cfg: SimCfg,
+    variation: PhysicsVariation,
     actuator: Actuator,
     terrain: Option<Arc<TerrainShapes>>,
     physics: Physics,
+    /// The targets the PD law tracks in the current physics step.
     targets: [f32; NUM_JOINTS],
+    /// The targets of the last `set_joint_targets` call, and of the one before it.
+    pending: [f32; NUM_JOINTS],
+    previous: [f32; NUM_JOINTS],
+    /// Physics steps of each control step that still track `previous` (action latency).
+    delay_steps: u32,
     feedforward: [f32; NUM_JOINTS],
     state: RobotState,
     scratch: StepScratch,
@@ -61,13 +73,18 @@ impl World {
         if let Err(e) = cfg.validate() {
             panic!("World::new: {e}");
         }
-        let physics = Physics::new(&model, cfg, None);
+        let physics = Physics::new(&model, cfg, None, (0.0, [0.0; 3]));
         let mut world = World {
             actuator: Actuator::new(cfg, model.effort_limits()),
+            base_cfg: cfg.clone(),
             cfg: cfg.clone(),
+            variation: PhysicsVariation::default(),
             terrain: None,
             physics,
             targets: model.default_pose(),
+            pending: model.default_pose(),
+            previous: model.default_pose(),
+            delay_steps: 0,
             feedforward: [0.0; NUM_JOINTS],
             state: RobotState::default(),
             scratch: StepScratch::default(),
@@ -109,14 +126,66 @@ impl World {
             s.base_quat = s.base_quat.map(|v| v / n);
         }
         self.targets = s.q;
+        self.pending = s.q;
+        self.previous = s.q;
         self.feedforward = [0.0; NUM_JOINTS];
         self.rebuild(&s);
     }
 
-    /// Sets the PD position targets, rad, in [`JOINT_NAMES`](crate::JOINT_NAMES) order. A
+    /// Sets the PD position targets, rad, in [`JOINT_NAMES`](crate::JOINT_NAMES) order, for
+    /// the next control step (after the action delay, see [`World::set_action_delay`]). A
     /// non-finite target stops the world at the next step.
     pub fn set_joint_targets(&mut self, q: &[f32; NUM_JOINTS]) {
-        self.targets = *q;
+        self.previous = self.pending;
+        self.pending = *q;
+    }
+
+    /// Action latency: the first `steps` physics steps of every control step keep tracking the
+    /// targets set before the last ones (`steps` = decimation delays a whole control step).
+    /// Applies from the next step; 0 (the default) is no delay.
+    pub fn set_action_delay(&mut self, steps: u32) -> Result<(), SimError> {
+        if steps > self.cfg.decimation {
+            return Err(SimError::Config(format!(
+                "action delay of {steps} physics steps exceeds decimation {}",
+                self.cfg.decimation
+            )));
+        }
+        self.delay_steps = steps;
+        Ok(())
+    }
+
+    /// Physical parameters that differ from the config and model (domain randomization),
+    /// from the next [`World::reset`] or [`World::set_terrain`] on.
+    pub fn set_variation(&mut self, v: PhysicsVariation) -> Result<(), SimError> {
+        v.validate(self.model.links()[0].mass_kg as f32)?;
+        self.variation = v;
+        Ok(())
+    }
+
+    /// Action latency, physics steps (see [`World::set_action_delay`]).
+    pub fn action_delay(&self) -> u32 {
+        self.delay_steps
+    }
+
+    /// The variation in force (since the last reset).
+    pub fn variation(&self) -> &PhysicsVariation {
+        &self.variation
+    }
+
+    /// Adds `dv` (m/s, world frame) to the base's linear velocity now: a push.
+    pub fn push_base(&mut self, dv: [f32; 3]) {
+        self.physics.add_base_velocity(dv);
+    }
+
+    /// Friction coefficient of every collider of the world (robot and terrain), for tests.
+    #[cfg(test)]
+    pub(crate) fn collider_frictions(&self) -> Vec<f32> {
+        self.physics.frictions()
+    }
+
+    /// Total mass of the robot as simulated, kg (the model's plus any added base mass).
+    pub fn total_mass_kg(&self) -> f32 {
+        self.physics.total_mass_kg()
     }
 
     /// Sets torques (N m) added to the PD torque before the motor limits; zero after a reset.
@@ -126,7 +195,7 @@ impl World {
 
     /// The PD position targets, rad.
     pub fn joint_targets(&self) -> &[f32; NUM_JOINTS] {
-        &self.targets
+        &self.pending
     }
 
     /// One control step: `decimation` physics steps, each evaluating the PD law on the current
@@ -137,7 +206,12 @@ impl World {
         if !self.begin_control_step() {
             return StepStatus::NonFinite;
         }
-        for _ in 0..self.cfg.decimation {
+        for i in 0..self.cfg.decimation {
+            self.targets = if i < self.delay_steps {
+                self.previous
+            } else {
+                self.pending
+            };
             self.apply_torques();
             self.physics.world.step();
             if !self.end_physics_step() {
@@ -174,7 +248,7 @@ impl World {
         &self.model
     }
 
-    /// The settings this world was built with.
+    /// The settings this world runs on: its config with the variation applied.
     pub fn cfg(&self) -> &SimCfg {
         &self.cfg
     }
@@ -191,7 +265,12 @@ impl World {
 
     /// A fresh Rapier world in state `s` (finite), with the state fields refreshed.
     fn rebuild(&mut self, s: &ResetState) {
-        self.physics = Physics::new(&self.model, &self.cfg, self.terrain.as_deref());
+        let v = self.variation;
+        self.cfg = v.apply(&self.base_cfg);
+        let effort = self.model.effort_limits().map(|e| e * v.motor_strength);
+        self.actuator = Actuator::new(&self.cfg, &effort);
+        let mass = (v.base_added_mass_kg, v.base_com_offset_m);
+        self.physics = Physics::new(&self.model, &self.cfg, self.terrain.as_deref(), mass);
         self.physics.set_state(s);
         self.state = RobotState {
             q: s.q,
@@ -209,8 +288,9 @@ impl World {
             return false;
         }
         if !self
-            .targets
+            .pending
             .iter()
+            .chain(&self.previous)
             .chain(&self.feedforward)
             .all(|v| v.is_finite())
         {

@@ -7,6 +7,7 @@ pub use load::{LEARNER_TABLES, load_config, load_config_str, merge_into};
 use crate::curriculum::CurriculumCfg;
 use crate::error::ConfigError;
 use crate::obs::ObsCfg;
+use crate::randomization::RandomizationCfg;
 use crate::reward::{RewardCfg, RewardTable};
 use serde::{Deserialize, Serialize};
 use stairdog_sim::SimCfg;
@@ -30,6 +31,8 @@ pub struct EnvCfg {
     pub reward: RewardCfg,
     /// Terrain curriculum.
     pub curriculum: CurriculumCfg,
+    /// Domain randomization (off by default).
+    pub randomization: RandomizationCfg,
 }
 
 impl EnvCfg {
@@ -151,6 +154,7 @@ impl EnvCfg {
             )));
         }
         RewardTable::new(&self.reward)?;
+        self.randomization.validate(self.sim.decimation, None)?;
         Ok(())
     }
 

@@ -183,3 +183,52 @@ def test_an_observation_buffer_rewritten_between_steps_is_encoded_afresh(alg_env
     assert enc.reused == 2
     assert not torch.equal(before, after)
     assert torch.equal(after, fresh)
+
+
+def update_deltas(bf16: bool) -> dict[str, torch.Tensor]:
+    """A float32 4-step rollout from seed 0, then one update with the encoder in bf16 or float32:
+    the change of every weight."""
+    env = RslEnvAdapter(FakeVecEnv(str(STAGE1), 8), device="cpu")
+    torch.manual_seed(0)
+    alg = build_algorithm(env.get_observations(), env, PpoCfg(), num_steps_per_env=4, device="cpu", encoder_bf16=False)
+    before = {k: v.clone() for k, v in alg.actor.state_dict().items()}
+    obs = env.get_observations()
+    with torch.inference_mode():
+        for _ in range(4):
+            actions = alg.act(obs)
+            obs, rew, dones, extras = env.step(actions)
+            alg.process_env_step(obs, rew, dones, extras)
+        alg.compute_returns(obs)
+    alg.actor.cnns[HEIGHT_MAP].autocast_bf16 = bf16
+    alg.update()
+    return {k: v - before[k] for k, v in alg.actor.state_dict().items() if v.is_floating_point()}
+
+
+def test_a_bf16_encoder_update_moves_the_weights_as_a_float32_one_does():
+    fp32, bf16 = update_deltas(False), update_deltas(True)
+    assert fp32.keys() == bf16.keys()
+    moved = [k for k in fp32 if fp32[k].norm() > 0]
+    assert any("cnns" in k for k in moved) and any("mlp" in k for k in moved)
+    for k in moved:
+        rel = ((bf16[k] - fp32[k]).norm() / fp32[k].norm()).item()
+        cos = torch.nn.functional.cosine_similarity(bf16[k].flatten(), fp32[k].flatten(), dim=0).item()
+        # bfloat16 keeps 8 bits of mantissa (~0.4 % per value). Measured over this update's 20
+        # Adam steps: the heads' weight changes within 3.2 % of float32's (cosine >= 0.9995),
+        # the encoder's within 21 % (its first conv layer; cosine 0.977), the others 0.01-10 %.
+        if "cnns" in k:
+            assert rel < 0.30 and cos > 0.96, (k, rel, cos)
+        else:
+            assert rel < 0.05 and cos > 0.999, (k, rel, cos)
+
+
+def test_encoder_bf16_setting_resolves_per_device_and_refuses_nonsense():
+    from stairdog.config import ConfigError
+    from stairdog.models import cpu_has_bf16, resolve_encoder_bf16
+
+    assert resolve_encoder_bf16("auto", "cpu") == cpu_has_bf16()
+    assert resolve_encoder_bf16("on", "cpu") and not resolve_encoder_bf16("off", "cpu")
+    assert not resolve_encoder_bf16("auto", "cuda")
+    with pytest.raises(ConfigError, match="encoder_bf16"):
+        resolve_encoder_bf16("yes", "cpu")
+    with pytest.raises(ConfigError, match="CPU"):
+        resolve_encoder_bf16("on", "cuda")

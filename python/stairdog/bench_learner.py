@@ -10,7 +10,8 @@ untimed, then `--iterations` timed iterations of `python -m stairdog.train`'s ow
 `perf/collect_s` and `perf/learn_s` in metrics.csv). It prints their medians and the end-to-end
 env steps/s. The variants:
 rsl_rl's models as they are, then the shared encoder reused between actor and critic
-(`ReusingCNN`), the channels-last encoder layout, and both (what training uses on CPU).
+(`ReusingCNN`), the channels-last encoder layout, both (the trainer of 2026-12-17: the fixed
+baseline), and both with the encoder under bfloat16 autocast.
 """
 
 from __future__ import annotations
@@ -24,12 +25,16 @@ from dataclasses import asdict, dataclass
 import torch
 
 VARIANTS = {
-    "rsl_rl": {"reuse_encoder": False, "channels_last": False},
-    "reuse": {"reuse_encoder": True, "channels_last": False},
-    "channels_last": {"reuse_encoder": False, "channels_last": True},
-    "both": {"reuse_encoder": True, "channels_last": True},
+    "rsl_rl": {"reuse_encoder": False, "channels_last": False, "encoder_bf16": False},
+    "reuse": {"reuse_encoder": True, "channels_last": False, "encoder_bf16": False},
+    "channels_last": {"reuse_encoder": False, "channels_last": True, "encoder_bf16": False},
+    "both": {"reuse_encoder": True, "channels_last": True, "encoder_bf16": False},
+    "bf16": {"reuse_encoder": True, "channels_last": True, "encoder_bf16": True},
 }
-"""Name -> `build_algorithm` keyword arguments."""
+"""Name -> `build_algorithm` keyword arguments. `both` is the trainer of 2026-12-17 (float32),
+the fixed baseline later levers are measured against; `bf16` adds the bfloat16 encoder, which
+training turns on by itself only on CPUs with native bfloat16 (`ppo.encoder_bf16 = "auto"`)."""
+BASELINE = "both"
 
 
 @dataclass
@@ -75,13 +80,15 @@ def format_table(runs: list[VariantRun], args: argparse.Namespace) -> str:
         f"{args.num_envs} envs, {args.threads} env threads, {torch.get_num_threads()} torch threads, {args.device}, "
         f"{args.config}; medians of {args.iterations} iterations",
         "",
-        "| variant | rollout s | update s | env steps/s end to end | vs first |",
-        "|---|---:|---:|---:|---:|",
+        f"| variant | rollout s | update s | env steps/s end to end | vs first | vs {BASELINE} |",
+        "|---|---:|---:|---:|---:|---:|",
     ]
+    fixed = next((r.env_steps_per_s for r in runs if r.variant == BASELINE), None)
     for run in runs:
+        vs_fixed = f"{run.env_steps_per_s / fixed:.2f}x" if fixed else ""
         lines.append(
             f"| {run.variant} | {run.rollout_s:.2f} | {run.update_s:.2f} | {run.env_steps_per_s:.0f} | "
-            f"{run.env_steps_per_s / base:.2f}x |"
+            f"{run.env_steps_per_s / base:.2f}x | {vs_fixed} |"
         )
     return "\n".join(lines)
 
@@ -95,7 +102,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--device", default="cpu", help="torch device of the learner (default cpu)")
     p.add_argument("--iterations", type=int, default=3, help="timed iterations per variant (default 3)")
     p.add_argument("--warmup", type=int, default=1, help="untimed iterations first (default 1)")
-    p.add_argument("--variants", choices=("all", "ours"), default="all", help="all four, or rsl_rl and both")
+    p.add_argument("--variants", choices=("all", "ours"), default="all", help="all five, or rsl_rl, both and bf16")
     p.add_argument("--json", action="store_true", help="print one JSON list instead of the table")
     args = p.parse_args(argv)
     if args.num_envs < 1 or args.iterations < 1 or args.warmup < 0 or args.threads < 0:
@@ -107,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     if args.torch_threads > 0:
         torch.set_num_threads(args.torch_threads)
-    names = list(VARIANTS) if args.variants == "all" else ["rsl_rl", "both"]
+    names = list(VARIANTS) if args.variants == "all" else ["rsl_rl", "both", "bf16"]
     runs = [
         run_variant(n, args.config, args.num_envs, args.threads, args.device, args.iterations, args.warmup) for n in names
     ]

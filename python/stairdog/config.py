@@ -71,6 +71,10 @@ class PpoCfg:
     """Initial standard deviation of the Gaussian action noise (in action units, before action_scale)."""
     noise_std_type: str = "scalar"
     """How the learnt std is parameterised: `"scalar"` or `"log"`."""
+    encoder_bf16: str = "auto"
+    """Run the height-map encoder under CPU bfloat16 autocast: "auto" (on CPUs with native
+    bfloat16, AMX or AVX-512 BF16; off elsewhere and on CUDA), "on" or "off". Weights, losses,
+    advantages and the optimizer stay float32."""
     obs_normalization: bool = False
     """Running mean/std normalisation of the 80 proprioceptive inputs (baked into the ONNX export)."""
     share_cnn_encoder: bool = True

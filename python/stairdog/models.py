@@ -28,7 +28,7 @@ from rsl_rl.utils import resolve_optimizer
 from tensordict import TensorDict
 from torch import nn
 
-from stairdog.config import PpoCfg
+from stairdog.config import ConfigError, PpoCfg
 from stairdog.envs.rsl_adapter import HEIGHT_MAP, PROPRIO
 
 OBS_GROUPS = {"actor": [PROPRIO, HEIGHT_MAP], "critic": [PROPRIO, HEIGHT_MAP]}
@@ -65,6 +65,9 @@ class ReusingCNN(CNN):
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         """As `CNN.__init__`."""
         super().__init__(*args, **kwargs)
+        self.autocast_bf16 = False
+        """Run the encoder under CPU bfloat16 autocast (weights, output and gradients stay
+        float32); set by `build_algorithm`."""
         self._reusing = False
         self._last: tuple[torch.Tensor, tuple[Any, ...], torch.Tensor] | None = None
         self.reused = 0
@@ -84,16 +87,23 @@ class ReusingCNN(CNN):
         weights = tuple(p._version for p in self.parameters())
         return (version, weights, torch.is_grad_enabled(), torch.is_inference_mode_enabled())
 
+    def _encode(self, x: torch.Tensor) -> torch.Tensor:
+        if not self.autocast_bf16:
+            return super().forward(x)
+        with torch.autocast("cpu", dtype=torch.bfloat16):
+            out = super().forward(x)
+        return out.float()
+
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """`CNN.forward`, or inside a scope the last output again for the same input."""
         if not self._reusing:
-            return super().forward(x)
+            return self._encode(x)
         key = self._key(x)
         last = self._last
         if last is not None and last[0] is x and last[1] == key:
             self.reused += 1
             return last[2]
-        out = super().forward(x)
+        out = self._encode(x)
         self._last = (x, key, out)
         return out
 
@@ -220,6 +230,31 @@ def check_encoder(model: CNNModel, ppo: PpoCfg) -> None:
         )
 
 
+def cpu_has_bf16() -> bool:
+    """Whether this CPU computes bfloat16 natively (AMX or AVX-512 BF16; Linux flags)."""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("flags"):
+                    flags = set(line.split(":", 1)[1].split())
+                    return bool(flags & {"amx_bf16", "avx512_bf16"})
+    except OSError:
+        pass
+    return False
+
+
+def resolve_encoder_bf16(setting: str, device: str) -> bool:
+    """`ppo.encoder_bf16` ("auto", "on", "off") for a device: auto is on for a CPU with native
+    bfloat16 and off elsewhere (CUDA trains in float32; emulated bfloat16 is slower)."""
+    if setting not in ("auto", "on", "off"):
+        raise ConfigError(f"ppo.encoder_bf16 must be 'auto', 'on' or 'off', got {setting!r}")
+    if torch.device(device).type != "cpu":
+        if setting == "on":
+            raise ConfigError("ppo.encoder_bf16 = 'on' is for CPU training (CPU autocast)")
+        return False
+    return setting == "on" or (setting == "auto" and cpu_has_bf16())
+
+
 def build_algorithm(
     obs: TensorDict,
     env: Any,
@@ -228,6 +263,7 @@ def build_algorithm(
     device: str,
     reuse_encoder: bool = True,
     channels_last: bool | None = None,
+    encoder_bf16: bool | None = None,
 ) -> SharedEncoderPPO:
     """PPO with actor, critic and rollout storage, built by rsl_rl from our config.
 
@@ -236,14 +272,22 @@ def build_algorithm(
     layout; `None` means on CPU only, where it runs the convolutions and pooling faster (measured
     in docs/perf.md, "End-to-end training"). Both change speed, not the computation; they are
     arguments so that `python -m stairdog.bench_learner` can measure each against rsl_rl as is.
+    `encoder_bf16`: run the shared encoder under CPU bfloat16 autocast (needs `reuse_encoder`);
+    `None` means `ppo.encoder_bf16` (auto: on CPUs with native bfloat16). This one changes the
+    computation, to bfloat16 rounding inside the encoder (tests/test_models.py bounds it).
     """
     cfg = rsl_train_cfg(ppo, num_steps_per_env)
+    if encoder_bf16 is None:
+        encoder_bf16 = resolve_encoder_bf16(ppo.encoder_bf16, device)
+    if encoder_bf16 and not (ppo.share_cnn_encoder and reuse_encoder):
+        raise ValueError("bfloat16 encoder autocast needs the shared, reusing encoder (ppo.share_cnn_encoder = true)")
     if channels_last is None:
         channels_last = torch.device(device).type == "cpu"
     if ppo.share_cnn_encoder and reuse_encoder:
         # Built here, where CNNModel would build its own first (same init, same RNG draws).
         _, channels, height, width = obs[HEIGHT_MAP].shape
         cnn = ReusingCNN(input_dim=(height, width), input_channels=channels, **cfg["actor"]["cnn_cfg"])
+        cnn.autocast_bf16 = bool(encoder_bf16)
         cfg["actor"]["cnns"] = nn.ModuleDict({HEIGHT_MAP: cnn})
     # rsl_rl prints its models and obs sets while building; keep the console for our progress bar.
     with contextlib.redirect_stdout(io.StringIO()):

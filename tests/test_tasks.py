@@ -10,11 +10,13 @@ import pytest
 from conftest import write_config
 from stairdog import train
 from stairdog.config import ConfigError
-from stairdog.tasks import TASKS, configs_dir, nest, overrides_toml, parse_sets, resolve_task
+from stairdog.tasks import configs_dir, nest, overrides_toml, parse_sets, resolve_task, tasks
 
 
 def test_every_task_name_finds_a_shipped_config():
-    for name, file in TASKS.items():
+    names = tasks()
+    assert set(names) >= {"Stairdog-Pyramid-v0", "Stairdog-Straight-v0", "Stairdog-LShaped-v0", "Stairdog-Spiral-v0"}
+    for name, file in names.items():
         assert resolve_task(name) == configs_dir() / file and resolve_task(name).is_file()
     with pytest.raises(ConfigError, match="neither a task .*Stairdog-Straight-v0"):
         resolve_task("Stairdog-Stairs-v9")

@@ -18,16 +18,6 @@ from typing import Any, Iterator, Mapping
 
 from stairdog.config import ConfigError, _toml_value
 
-TASKS: dict[str, str] = {
-    "Stairdog-Pyramid-v0": "stage1_pyramid.toml",
-    "Stairdog-Straight-v0": "stage2_straight.toml",
-    "Stairdog-LShaped-v0": "stage2_lshaped.toml",
-    "Stairdog-Spiral-v0": "stage2_spiral.toml",
-    "Stairdog-Eval-v0": "eval.toml",
-}
-"""Task name -> file in `configs/`: stage 1 on pyramids, stage 2 per indoor stair type, and the
-evaluation protocol's env settings."""
-
 
 def configs_dir() -> Path:
     """The shipped `configs/` folder (the repository's, next to the package source)."""
@@ -38,16 +28,31 @@ def configs_dir() -> Path:
     raise ConfigError(f"cannot find the shipped configs/ folder (looked next to {here.parents[2]} and in {Path.cwd()})")
 
 
+def tasks() -> dict[str, str]:
+    """Task name -> file in `configs/`, from `configs/tasks.toml` (the registry the eval binary
+    reads too): stage 1 on pyramids, stage 2 per indoor stair type, the evaluation's settings."""
+    path = configs_dir() / "tasks.toml"
+    try:
+        doc = tomllib.loads(path.read_text())
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        raise ConfigError(f"cannot read the task registry {path}: {e}") from None
+    table = doc.get("tasks")
+    if not isinstance(table, dict) or not all(isinstance(v, str) for v in table.values()):
+        raise ConfigError(f"{path}: expected a [tasks] table of name = \"file.toml\"")
+    return dict(table)
+
+
 def resolve_task(name_or_path: str | os.PathLike[str]) -> Path:
     """A task name's config file, or the given path; an unknown name that is no file is an error
     listing the tasks."""
     s = str(name_or_path)
-    if s in TASKS:
-        return configs_dir() / TASKS[s]
     p = Path(s)
     if p.is_file():
         return p
-    raise ConfigError(f"{s!r} is neither a task ({', '.join(TASKS)}) nor a config file")
+    known = tasks()
+    if s in known:
+        return configs_dir() / known[s]
+    raise ConfigError(f"{s!r} is neither a task ({', '.join(known)}) nor a config file")
 
 
 def parse_value(text: str) -> Any:

@@ -46,7 +46,7 @@ class StairdogVectorEnv(VectorEnv):
         threads: int = 0,
         overrides: Mapping[str, Any] | None = None,
     ) -> None:
-        """`task`: a task name (`stairdog.tasks.TASKS`) or a config file; `overrides`: config
+        """`task`: a task name (`configs/tasks.toml`) or a config file; `overrides`: config
         keys to change (`{"task.episode_length_s": 5.0}`), checked like the file."""
         from stairdog import VecEnv
 

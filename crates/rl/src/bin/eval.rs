@@ -9,12 +9,14 @@
 
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
+use stairdog_rl::cfg::{apply_overrides, parse_override, task_config};
 use stairdog_rl::eval::{
     self, ConfigChoice, EvalCfg, EvalError, Job, LoadedPolicy, Progress, RunOutput, Runner,
     STAGE_LEVEL, report,
 };
+use stairdog_rl::obs::ObsLayout;
 use stairdog_terrain::TerrainKind;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -59,9 +61,14 @@ struct Cli {
     /// policy trains on shorter episodes). 0: each policy's env config decides.
     #[arg(long, default_value_t = 20.0)]
     episode_s: f32,
-    /// Env config for every policy, instead of the config each was trained with.
+    /// Env config for every policy (a file, or a task name of configs/tasks.toml such as
+    /// Stairdog-Spiral-v0), instead of the config each was trained with.
     #[arg(long)]
     config: Option<PathBuf>,
+    /// Override a key of each policy's env config, KEY=VALUE (TOML value), repeatable:
+    /// `--set randomization.enabled=true --set randomization.in_eval=true`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    sets: Vec<String>,
     /// Env config for policies whose card carries none.
     #[arg(long, default_value = "configs/eval.toml")]
     fallback_config: PathBuf,
@@ -160,8 +167,23 @@ fn run(cli: &Cli) -> Result<bool, Failure> {
         }
     })
     .map_err(|e| Failure::Usage(format!("cannot install the Ctrl-C handler: {e}")))?;
+    let sets = cli
+        .sets
+        .iter()
+        .map(|s| parse_override(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| Failure::Usage(e.to_string()))?;
     let runner = Runner::new(cfg, cli.out.clone(), stop)?;
     let choice = match &cli.config {
+        Some(p) if !p.is_file() => match task_config(&p.to_string_lossy(), Path::new("configs")) {
+            Ok(Some(file)) => ConfigChoice::File(file),
+            _ => {
+                return Err(Failure::Usage(format!(
+                    "--config {}: neither a file nor a task name of configs/tasks.toml",
+                    p.display()
+                )));
+            }
+        },
         Some(p) => ConfigChoice::File(p.clone()),
         None => ConfigChoice::CardElse(cli.fallback_config.clone()),
     };
@@ -186,7 +208,19 @@ fn run(cli: &Cli) -> Result<bool, Failure> {
     }
     let mut policies: Vec<LoadedPolicy> = Vec::new();
     for p in &paths {
-        policies.push(eval::load_policy(p, &choice, runner.model())?);
+        let mut loaded = eval::load_policy(p, &choice, runner.model())?;
+        if !sets.is_empty() {
+            loaded.env_cfg = apply_overrides(&loaded.env_cfg, &sets)
+                .map_err(|e| Failure::Usage(format!("--set on {}: {e}", p.display())))?;
+            loaded.policy.card().check(
+                p,
+                &ObsLayout::default(),
+                &loaded.env_cfg,
+                runner.model(),
+            )?;
+            loaded.config_origin += &format!(" with --set {}", cli.sets.join(" --set "));
+        }
+        policies.push(loaded);
     }
     for p in &policies {
         println!(

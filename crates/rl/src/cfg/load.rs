@@ -92,6 +92,72 @@ fn apply_base(
     Ok(merged)
 }
 
+/// One `KEY=VALUE` override (`reward.weights.termination=-100`, `task.terrains=["spiral"]`): the
+/// dotted key and the value parsed as TOML, or as a bare string when it is not TOML.
+pub fn parse_override(item: &str) -> Result<(String, Value), ConfigError> {
+    let bad = || {
+        ConfigError::Invalid(format!(
+            "--set {item:?}: expected KEY=VALUE with a dotted key, e.g. runner.num_envs=512"
+        ))
+    };
+    let (key, value) = item.split_once('=').ok_or_else(bad)?;
+    let key = key.trim();
+    if key.is_empty() || key.split('.').any(str::is_empty) {
+        return Err(bad());
+    }
+    let value = value.trim();
+    let parsed = format!("v = {value}")
+        .parse::<Table>()
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| Value::String(value.to_string()));
+    Ok((key.to_string(), parsed))
+}
+
+/// `cfg` with the overrides applied, checked like a file: an unknown key or a bad value is an
+/// error naming it.
+pub fn apply_overrides(cfg: &EnvCfg, overrides: &[(String, Value)]) -> Result<EnvCfg, ConfigError> {
+    if overrides.is_empty() {
+        return Ok(cfg.clone());
+    }
+    let mut table: Table = cfg
+        .to_toml()
+        .parse()
+        .expect("a resolved config is valid TOML");
+    for (key, value) in overrides {
+        let mut over = Table::new();
+        let parts: Vec<&str> = key.split('.').collect();
+        let mut cur = &mut over;
+        for p in &parts[..parts.len() - 1] {
+            cur = cur
+                .entry(p.to_string())
+                .or_insert_with(|| Value::Table(Table::new()))
+                .as_table_mut()
+                .expect("just made a table");
+        }
+        cur.insert(parts[parts.len() - 1].to_string(), value.clone());
+        merge_into(&mut table, over);
+    }
+    from_table(table, "--set")
+}
+
+/// The registry of task names (`configs/tasks.toml`, shared with `stairdog.tasks`): the config
+/// file a name stands for, relative to `configs_dir`; `None` for a name it does not list.
+pub fn task_config(name: &str, configs_dir: &Path) -> Result<Option<PathBuf>, ConfigError> {
+    let file = configs_dir.join("tasks.toml");
+    let text = std::fs::read_to_string(&file).map_err(|e| ConfigError::Io {
+        path: file.display().to_string(),
+        source: e,
+    })?;
+    let doc = parse(&text, &file.display().to_string())?;
+    Ok(doc
+        .get("tasks")
+        .and_then(Value::as_table)
+        .and_then(|t| t.get(name))
+        .and_then(Value::as_str)
+        .map(|f| configs_dir.join(f)))
+}
+
 /// Deep merge: tables merge key by key, every other value in `over` replaces the base's.
 pub fn merge_into(base: &mut Table, over: Table) {
     for (k, v) in over {
@@ -176,6 +242,42 @@ mod tests {
         )
         .unwrap();
         assert_eq!(ok.curriculum.demote_below_progress, 0.5);
+    }
+
+    #[test]
+    fn overrides_change_what_they_name_and_bad_ones_are_errors_naming_the_key() {
+        let base = EnvCfg::default();
+        let sets = [
+            parse_override("reward.weights.termination=-100").unwrap(),
+            parse_override("task.terrains=[\"spiral\"]").unwrap(),
+            parse_override("randomization.enabled = true").unwrap(),
+        ];
+        let c = apply_overrides(&base, &sets).unwrap();
+        assert_eq!(c.reward.weights["termination"], -100.0);
+        assert_eq!(c.task.terrains, vec![stairdog_terrain::TerrainKind::Spiral]);
+        assert!(c.randomization.enabled);
+        assert_eq!(c.sim, base.sim);
+        for (item, key) in [
+            ("task.no_such=1", "no_such"),
+            ("sim.decimation=0", "decimation"),
+            ("task.terrains=[\"ladder\"]", "terrains"),
+        ] {
+            let e = apply_overrides(&base, &[parse_override(item).unwrap()])
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(key), "{item}: {e}");
+        }
+        for bad in ["novalue", "=1", "a..b=1"] {
+            assert!(parse_override(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn shipped_task_names_find_their_configs() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        let p = task_config("Stairdog-Spiral-v0", &dir).unwrap().unwrap();
+        assert!(p.ends_with("stage2_spiral.toml") && p.is_file());
+        assert_eq!(task_config("Stairdog-Ladder-v0", &dir).unwrap(), None);
     }
 
     #[test]

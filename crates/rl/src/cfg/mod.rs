@@ -2,7 +2,10 @@
 
 mod load;
 
-pub use load::{LEARNER_TABLES, load_config, load_config_str, merge_into};
+pub use load::{
+    LEARNER_TABLES, apply_overrides, load_config, load_config_str, merge_into, parse_override,
+    task_config,
+};
 
 use crate::curriculum::CurriculumCfg;
 use crate::error::ConfigError;

@@ -14,7 +14,7 @@ from typing import Any
 
 __version__ = "0.1.0"
 
-__all__ = ["VecEnv", "make_vec", "__version__"]
+__all__ = ["VecEnv", "evaluate", "make_vec", "__version__"]
 
 _BUILD_HINT = (
     "stairdog.VecEnv needs the compiled extension stairdog._native, which is not built or not importable. "
@@ -23,6 +23,11 @@ _BUILD_HINT = (
 
 
 def __getattr__(name: str) -> Any:
+    if name == "evaluate":
+        from stairdog.evaluation import evaluate
+
+        globals()["evaluate"] = evaluate
+        return evaluate
     if name == "make_vec":
         from stairdog.vector import make_vec
 

@@ -18,7 +18,29 @@ from numpy.typing import NDArray
 __version__: str
 """Version of the Rust crates the extension was built from."""
 
-__all__ = ["VecEnv", "OnnxPolicy", "SimBatch", "__version__"]
+__all__ = ["VecEnv", "OnnxPolicy", "SimBatch", "evaluate", "__version__"]
+
+def evaluate(
+    policy: str | os.PathLike[str],
+    terrains: list[str],
+    levels: list[int],
+    episodes: int = 300,
+    seed: int = 0,
+    threads: int = 0,
+    episode_s: float = 20.0,
+    config: str | os.PathLike[str] | None = None,
+    fallback_config: str = "configs/eval.toml",
+    sets: list[str] | None = None,
+    out: str | os.PathLike[str] | None = None,
+    record: int = 0,
+) -> tuple[str, str]:
+    """The evaluation protocol of `eval --policy` on one ONNX policy: `terrains` x `levels`
+    (1-based test levels), `episodes` each, for `seed`. The env config is the policy card's (else
+    `fallback_config`), or `config`, with `sets` ("KEY=VALUE") applied; `episode_s` 0 lets that
+    config decide the time-out. With `out`, writes metrics.csv, metrics.json and episodes.csv
+    there (and `record` MCAP episodes per cell). Returns (the Markdown table, the cells as a JSON
+    list). ValueError for a bad policy, terrain, level or setting. Releases the GIL.
+    """
 
 @final
 class VecEnv:

@@ -9,6 +9,8 @@ use stairdog_rl::{EnvError, StepInfo};
 
 mod sim_bench;
 
+mod evaluate;
+
 fn to_py(e: EnvError) -> PyErr {
     match e {
         EnvError::BadLength { .. } | EnvError::NonFiniteAction { .. } | EnvError::Config(_) => {
@@ -382,6 +384,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<VecEnv>()?;
     m.add_class::<OnnxPolicy>()?;
     m.add_class::<sim_bench::SimBatch>()?;
+    m.add_function(wrap_pyfunction!(evaluate::evaluate, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,0 +1,113 @@
+"""The paper's evaluation protocol from Python: `stairdog.evaluate(...)`, the `eval` binary's
+numbers for one policy without leaving Python.
+
+    from stairdog.evaluation import evaluate
+    res = evaluate("policies/stage2_straight.onnx", terrain="straight", levels="1-3", episodes=50)
+    print(res.table)                          # the Markdown table `eval` prints
+    res.cells[0]["metrics"]["success_rate"]   # one dict per (terrain, level)
+
+`policy` is an ONNX file with its card (`python -m stairdog.export`), or a training checkpoint
+(`.pt`) or run folder, exported to a temporary ONNX file first. Same seed, same episodes as
+`cargo run --release --bin eval -- --policy ...`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from stairdog.config import ConfigError
+
+ALL_TERRAINS = "straight,lshaped,spiral"
+
+
+@dataclass
+class EvalResult:
+    """What an evaluation produced."""
+
+    table: str
+    """The Markdown table (`eval`'s)."""
+    cells: list[dict[str, Any]] = field(default_factory=list)
+    """One dict per (terrain, level): policy, terrain, level, riser_m, metrics (success_rate with
+    its 95 % interval, the other five, falls, time-outs), env_steps, wall_s, ..."""
+
+    def success(self, terrain: str, level: int) -> float:
+        """The success rate of one cell."""
+        for c in self.cells:
+            if c["terrain"] == terrain and int(c["level"]) == level:
+                return float(c["metrics"]["success_rate"])
+        raise KeyError(f"no cell {terrain} level {level}")
+
+
+def parse_levels(levels: str | int | list[int]) -> list[int]:
+    """`"1-6"`, `"2-4,6"`, `3` or `[1, 3]` -> sorted distinct levels."""
+    if isinstance(levels, int):
+        return [levels]
+    if isinstance(levels, (list, tuple)):
+        return sorted({int(v) for v in levels})
+    out: set[int] = set()
+    for part in str(levels).split(","):
+        part = part.strip()
+        if not part:
+            continue
+        a, _, b = part.partition("-")
+        try:
+            lo, hi = int(a), int(b or a)
+        except ValueError:
+            raise ConfigError(f"levels: {part!r} is not a level or a range like 1-6") from None
+        if lo > hi:
+            raise ConfigError(f"levels: {part!r} is an empty range")
+        out.update(range(lo, hi + 1))
+    if not out:
+        raise ConfigError("levels is empty")
+    return sorted(out)
+
+
+def evaluate(
+    policy: str | os.PathLike[str],
+    terrain: str | list[str] = ALL_TERRAINS,
+    levels: str | int | list[int] = "1-6",
+    episodes: int = 300,
+    seed: int = 0,
+    threads: int = 0,
+    episode_s: float = 20.0,
+    config: str | os.PathLike[str] | None = None,
+    overrides: dict[str, Any] | None = None,
+    out: str | os.PathLike[str] | None = None,
+    record: int = 0,
+) -> EvalResult:
+    """Evaluate one policy with the paper's protocol (see the module doc); `overrides` are env
+    config keys, as `eval --set` takes them."""
+    from stairdog import _native
+    from stairdog.config import _toml_value
+    from stairdog.tasks import resolve_task
+
+    terrains = terrain.split(",") if isinstance(terrain, str) else list(terrain)
+    sets = [f"{k}={_toml_value(v)}" for k, v in (overrides or {}).items()]
+    cfg = str(resolve_task(config)) if config is not None else None
+    src = Path(policy)
+    with tempfile.TemporaryDirectory(prefix="stairdog-eval-") as tmp:
+        if src.suffix != ".onnx":
+            from stairdog.export import export_onnx
+
+            onnx = Path(tmp) / "policy.onnx"
+            export_onnx(src, onnx, verify=False)
+            src = onnx
+        table, cells = _native.evaluate(
+            str(src),
+            [t.strip() for t in terrains],
+            parse_levels(levels),
+            episodes=episodes,
+            seed=seed,
+            threads=threads,
+            episode_s=episode_s,
+            config=cfg,
+            sets=sets,
+            out=None if out is None else str(out),
+            record=record,
+        )
+    return EvalResult(table=table, cells=json.loads(cells))

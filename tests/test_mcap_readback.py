@@ -112,3 +112,31 @@ def test_an_interrupted_eval_leaves_readable_files(tmp_path, tmp_path_factory):
         for ep in read_episodes(f):
             assert ep.steps  # each episode has at least its spawn
     assert (out / "metrics.csv").read_text().startswith("terrain,level,")
+
+
+def test_a_killed_eval_leaves_only_complete_files_and_a_rerun_gives_the_same_numbers(tmp_path, tmp_path_factory):
+    exe, policy = eval_binary(tmp_path_factory), untrained_policy(tmp_path_factory)
+    cfg = short_config(tmp_path, 2.0)
+    args = [str(exe), "--quiet", "--policy", str(policy), "--config", str(cfg), "--episode-s", "0", "--terrain", "straight",
+            "--levels", "1-4", "--episodes", "3", "--envs", "3", "--record", "1", "--seed", "2", "--threads", "1"]
+    out = tmp_path / "killed"
+    proc = subprocess.Popen([*args, "--out", str(out)], cwd=REPO, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 300
+    while not (out / "mcap" / "straight_L1.mcap").exists() and time.monotonic() < deadline and proc.poll() is None:
+        time.sleep(0.02)
+    assert proc.poll() is None, "the run ended before it could be killed"
+    proc.kill()  # SIGKILL: no handler runs
+    proc.wait(timeout=60)
+    finished = sorted((out / "mcap").glob("*.mcap"))
+    assert finished and finished[0].name == "straight_L1.mcap"
+    for f in finished:  # every file under a recording's name is complete
+        check_crcs(f)
+        assert read_episodes(f)
+    assert not (out / "metrics.csv").exists() and not (out / "episodes.csv").exists()
+    # The rerun into the same folder completes, and matches a run never interrupted.
+    for dest in (out, tmp_path / "clean"):
+        done = subprocess.run([*args, "--out", str(dest)], cwd=REPO, capture_output=True, text=True, timeout=600)
+        assert done.returncode == 0, done.stderr
+    for name in ("metrics.csv", "episodes.csv"):
+        assert (out / name).read_text() == (tmp_path / "clean" / name).read_text()
+    assert sorted(p.name for p in (out / "mcap").glob("*.mcap")) == [f"straight_L{k}.mcap" for k in range(1, 5)]

@@ -16,6 +16,7 @@ use stairdog_terrain::Pose2;
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// Topic of the robot's transforms.
@@ -57,6 +58,18 @@ pub struct McapFile {
     /// Where the next episode starts on the file's time axis, ns.
     cursor_ns: u64,
     buf: Vec<u8>,
+    /// The file being written; renamed to `meta.path` by `finish`, so a recording that was
+    /// never finished (the process killed) is never mistaken for one.
+    partial: PathBuf,
+}
+
+/// `dir/.name.partial` for `dir/name`.
+fn partial_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.partial"))
 }
 
 fn add_typed<T: Encode>(w: &mut mcap::Writer<BufWriter<File>>, topic: &str) -> Res<u16> {
@@ -69,15 +82,16 @@ fn add_typed<T: Encode>(w: &mut mcap::Writer<BufWriter<File>>, topic: &str) -> R
 }
 
 impl McapFile {
-    /// Create the file (replacing one of the same name) and write its header, channels, run
-    /// metadata and the robot description.
+    /// Start the file (as `.<name>.partial` beside it, renamed over any file of the same name
+    /// when finished) and write its header, channels, run metadata and the robot description.
     pub fn create(meta: Arc<RecordMeta>) -> Res<McapFile> {
         let path = &meta.path;
         let io = |e: std::io::Error| format!("{}: {e}", path.display());
         if let Some(dir) = path.parent() {
             std::fs::create_dir_all(dir).map_err(io)?;
         }
-        let file = File::create(path).map_err(io)?;
+        let partial = partial_path(path);
+        let file = File::create(&partial).map_err(io)?;
         let mut w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .library(format!("stairdog-eval/{}", env!("CARGO_PKG_VERSION")))
@@ -125,6 +139,7 @@ impl McapFile {
             tree,
             cursor_ns: 0,
             buf: Vec::with_capacity(16 * 1024),
+            partial,
         };
         let urdf = ros2::string_cdr(f.meta.model.urdf_text());
         f.put_raw(f.ch.robot_description, 0, urdf)?;
@@ -335,10 +350,15 @@ impl McapFile {
         self.put_raw(self.ch.step, ns, json)
     }
 
-    /// Write the summary and close the file.
+    /// Write the summary, close the file and move it to its name (atomically: a reader sees a
+    /// complete recording or none).
     pub fn finish(mut self) -> Res {
+        let io = |e: std::io::Error| format!("{}: {e}", self.meta.path.display());
         self.w.finish().map_err(|e| e.to_string())?;
-        let mut inner = self.w.into_inner();
-        std::io::Write::flush(&mut inner).map_err(|e| e.to_string())
+        let inner = self.w.into_inner();
+        let file = inner.into_inner().map_err(|e| io(e.into_error()))?;
+        file.sync_all().map_err(io)?;
+        drop(file);
+        std::fs::rename(&self.partial, &self.meta.path).map_err(io)
     }
 }

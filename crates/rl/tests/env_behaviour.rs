@@ -368,3 +368,18 @@ fn same_seed_gives_bit_identical_rollouts_for_any_thread_count() {
     };
     assert!(run(1) == run(2), "1 and 2 threads differ");
 }
+
+#[test]
+fn the_rust_defaults_are_the_shipped_stage1_config() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    let shipped = stairdog_rl::load_config(dir.join("stage1_pyramid.toml")).unwrap();
+    let mut defaults = EnvCfg::default();
+    // The shipped file lists the stage-2 terms at weight 0 to document them; zero weights are
+    // inactive, so only those may differ.
+    for (k, w) in &shipped.reward.weights {
+        if *w == 0.0 {
+            defaults.reward.weights.entry(k.clone()).or_insert(0.0);
+        }
+    }
+    assert_eq!(defaults, shipped);
+}

@@ -185,7 +185,7 @@ impl EnvCfg {
 pub struct TaskCfg {
     /// Terrain types of this run; envs are spread evenly over them. Default `["pyramid"]`.
     pub terrains: Vec<TerrainKind>,
-    /// Episode length (time-out), s. Default 20.
+    /// Episode length (time-out), s. Default 10 (stage 1's; stage 2 and the evaluation use 20).
     pub episode_length_s: f32,
     /// Goal reached when the base is within this horizontal distance, m. Default 0.25.
     pub goal_pos_tolerance_m: f32,
@@ -210,7 +210,7 @@ impl Default for TaskCfg {
     fn default() -> Self {
         TaskCfg {
             terrains: vec![TerrainKind::Pyramid],
-            episode_length_s: 20.0,
+            episode_length_s: 10.0,
             goal_pos_tolerance_m: 0.25,
             goal_yaw_tolerance_rad: 0.35,
             max_tilt_rad: 1.0,

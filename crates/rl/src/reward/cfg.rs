@@ -32,7 +32,8 @@ pub struct RewardCfg {
     /// termination penalty (legged_gym's `only_positive_rewards`). Early in training the
     /// regularisation penalties outweigh the navigation reward, so without the clip an episode
     /// cut short by a fall is worth more than one lived through and PPO learns to fall.
-    /// Per-term logs keep the unclipped contributions. Default false.
+    /// Per-term logs keep the unclipped contributions. Default true (the shipped stage-1
+    /// config's value; every default here is `configs/stage1_pyramid.toml`'s).
     pub clip_negative_total: bool,
     /// Terms added after the clip of `clip_negative_total`, so that they always count: a fall,
     /// and (ours) whatever else must never be hidden by the clip, e.g. hard collisions and joint
@@ -48,12 +49,14 @@ pub struct RewardCfg {
 }
 
 impl RewardCfg {
-    /// Stage-1 weights (pyramid stairs): coarse + fine navigation, heading, regularisation.
+    /// Stage-1 weights (pyramid stairs): coarse + fine navigation, heading, the goal-approach
+    /// shaping term, regularisation (`configs/stage1_pyramid.toml`'s table).
     pub fn stage1_weights() -> BTreeMap<String, f32> {
         [
             ("goal_distance_coarse_tanh", 1.0),
             ("goal_distance_fine_tanh", 2.0),
             ("heading_error_abs", -1.0),
+            ("goal_approach_velocity", 1.0),
             ("joint_power_abs", -2.0e-3),
             ("joint_torque_l2", -1.0e-4),
             ("action_rate_l2", -0.01),
@@ -85,7 +88,7 @@ impl Default for RewardCfg {
             soft_joint_pos_limit: 0.95,
             soft_joint_vel_limit: 0.9,
             approach_max_mps: 1.0,
-            clip_negative_total: false,
+            clip_negative_total: true,
             unclipped_terms: vec!["termination".to_string()],
             joint_vel_excess_cap_rad_s: f32::INFINITY,
             weights: Self::stage1_weights(),

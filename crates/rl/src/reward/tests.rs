@@ -156,6 +156,7 @@ fn clipped_total_is_never_negative_but_keeps_the_termination_penalty() {
     cfg.weights.clear();
     cfg.weights.insert("flying_all_feet".into(), -1.0);
     cfg.weights.insert("termination".into(), -50.0);
+    cfg.clip_negative_total = false;
     let mut c = ctx();
     c.feet_contact = [false; 4];
     let mut per = [0.0; 2];

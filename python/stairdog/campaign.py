@@ -84,7 +84,11 @@ class CampaignCfg:
     budget_s: int = 9000
     """Default wall-clock budget of one `start`, s."""
     threads: int = 0
-    """Env and torch threads (0: all cores)."""
+    """Env and torch threads per process (0: all cores)."""
+    ranks: int = 1
+    """Data-parallel processes (`torchrun --nproc-per-node`), each with the config's
+    `runner.num_envs` envs; 1 is one process. On a 2-core machine, 2 ranks of 1 thread each
+    outrun one process of 2 threads (docs/perf.md)."""
     nice: int = 10
     """Niceness of the trainer, so builds and tests on the same cores stay responsive."""
     name: str = ""
@@ -134,6 +138,8 @@ def load_campaign(name: str | None, root: Path) -> CampaignCfg:
             raise CampaignError(f"{path}: {k} must be >= 1, got {getattr(cfg, k)}")
     if cfg.threads < 0:
         raise CampaignError(f"{path}: threads must be >= 0, got {cfg.threads}")
+    if cfg.ranks < 1:
+        raise CampaignError(f"{path}: ranks must be >= 1, got {cfg.ranks}")
     return cfg
 
 
@@ -171,7 +177,7 @@ class Paths:
         return self.state / "sessions.csv"
 
 
-SESSION_COLUMNS = ["started_utc", "machine", "cores", "threads", "budget_s", "start_iteration", "start_env_steps"]
+SESSION_COLUMNS = ["started_utc", "machine", "cores", "threads", "ranks", "budget_s", "start_iteration", "start_env_steps"]
 CHECK_COLUMNS = ["iteration", "env_steps", "terrain", "level", "episodes", "success", "fall", "timeout"]
 
 
@@ -264,6 +270,7 @@ def start(
             "machine": machine(),
             "cores": os.cpu_count(),
             "threads": threads or os.cpu_count(),
+            "ranks": p.cfg.ranks,
             "budget_s": budget_s,
             "start_iteration": it,
             "start_env_steps": steps,
@@ -275,7 +282,10 @@ def start(
         env["OMP_NUM_THREADS"] = str(threads)
     # --foreground: timeout signals only the trainer, once (in its default mode it signals the
     # trainer and then the whole process group, and a second SIGINT stops the trainer mid-update).
-    cmd = ["nice", "-n", str(nice), "timeout", "--foreground", "--signal=INT", f"--kill-after={KILL_AFTER_S}", str(budget_s), python, *train]
+    launch = [python]
+    if p.cfg.ranks > 1:
+        launch = [python, "-m", "torch.distributed.run", "--standalone", f"--nproc-per-node={p.cfg.ranks}"]
+    cmd = ["nice", "-n", str(nice), "timeout", "--foreground", "--signal=INT", f"--kill-after={KILL_AFTER_S}", str(budget_s), *launch, *train]
     log = open(p.log, "a", encoding="utf-8")
     log.write(f"\n== {dt.datetime.now().isoformat(timespec='seconds')} {how}: {' '.join(cmd)}\n")
     log.flush()
@@ -318,6 +328,18 @@ def _read_csv(path: Path) -> list[dict[str, str]]:
 
 
 def _append_csv(path: Path, columns: list[str], row: dict[str, Any]) -> None:
+    """Append `row`; a file written with fewer columns is rewritten with these (old rows get
+    empty cells for the new ones)."""
+    old = _read_csv(path)
+    if path.is_file() and (not old or list(old[0]) != columns):
+        with path.open(newline="", encoding="utf-8") as f:
+            header = next(csv.reader(f), [])
+        if header != columns:
+            out = io.StringIO()
+            w = csv.DictWriter(out, fieldnames=columns, restval="")
+            w.writeheader()
+            w.writerows({k: r.get(k, "") for k in columns} for r in old)
+            atomic_write_text(path, out.getvalue())
     new = not path.is_file()
     with path.open("a", newline="", encoding="utf-8") as f:
         w = csv.DictWriter(f, fieldnames=columns)
@@ -466,7 +488,7 @@ def campaign_table(p: Paths) -> str:
         "",
         "## Sessions",
         "",
-        "| started (UTC) | machine | threads | budget, s | from iteration | from env steps | to env steps | wall-clock, s |",
+        "| started (UTC) | machine | threads x ranks | budget, s | from iteration | from env steps | to env steps | wall-clock, s |",
         "|---|---|---:|---:|---:|---:|---:|---:|",
     ]
     ends = [int(s["start_env_steps"]) for s in sessions[1:]] + [int(_f(rows[-1]["env_steps"])) if rows else 0]
@@ -475,7 +497,7 @@ def campaign_table(p: Paths) -> str:
         seg = [r for r in rows if it0 < int(r["iteration"]) and _f(r["env_steps"]) <= end]
         wall = (_f(seg[-1]["wall_s"]) - (_f(rows[it0 - 1]["wall_s"]) if it0 >= 1 and len(rows) >= it0 else 0.0)) if seg else 0.0
         out.append(
-            f"| {s['started_utc']} | {s['machine']} | {s['threads']} | {s['budget_s']} | {it0} | "
+            f"| {s['started_utc']} | {s['machine']} | {s['threads']} x {s.get('ranks') or 1} | {s['budget_s']} | {it0} | "
             f"{int(s['start_env_steps']):,} | {end:,} | {wall:,.0f} |"
         )
     if rows:

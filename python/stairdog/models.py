@@ -118,18 +118,33 @@ class SharedEncoderPPO(PPO):
     de-duplicated parameters; everything else (GAE, losses, adaptive learning rate, save/load) is
     rsl_rl's. Known remaining quirk, kept as rsl_rl does it: gradient clipping runs once over the
     actor's and once over the critic's parameters, so the encoder's gradient can be scaled by both.
-    Multi-GPU training is not supported (rsl_rl would all-reduce the encoder's gradients twice).
+    Data-parallel (rsl_rl's `multi_gpu_cfg`, gloo on CPU too): the gradients are all-reduced over
+    the same de-duplicated parameters, so a shared encoder's are averaged once, not twice.
     """
 
     def __init__(self, actor: nn.Module, critic: nn.Module, storage: Any, **kwargs: Any) -> None:
         """As `PPO.__init__`; then the optimizer is rebuilt over unique parameters."""
-        if kwargs.get("multi_gpu_cfg") is not None:
-            raise ValueError("SharedEncoderPPO does not support multi-GPU training")
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", message="optimizer contains a parameter group with duplicate parameters")
             super().__init__(actor, critic, storage, **kwargs)
         optimizer = kwargs.get("optimizer", "adam")
         self.optimizer = resolve_optimizer(optimizer)(unique_parameters(self.actor, self.critic), lr=self.learning_rate)
+
+    def reduce_parameters(self) -> None:
+        """Average every parameter's gradient over the ranks, each parameter once, in one
+        all-reduce (the network is ~0.1 M parameters). rsl_rl's bucketed version views each
+        gradient flat, which fails for the channels-last encoder's."""
+        grads = [p.grad for p in unique_parameters(self.actor, self.critic) if p.grad is not None]
+        if not grads:
+            return
+        flat = torch.cat([g.reshape(-1) for g in grads])
+        torch.distributed.all_reduce(flat, op=torch.distributed.ReduceOp.SUM)
+        flat /= self.gpu_world_size
+        offset = 0
+        for g in grads:
+            n = g.numel()
+            g.copy_(flat[offset : offset + n].view(g.shape))
+            offset += n
 
     @contextlib.contextmanager
     def _reuse_encoders(self) -> Iterator[None]:
@@ -183,8 +198,9 @@ def actor_cfg(ppo: PpoCfg) -> dict[str, Any]:
     }
 
 
-def rsl_train_cfg(ppo: PpoCfg, num_steps_per_env: int) -> dict[str, Any]:
-    """The config dict rsl_rl's `PPO.construct_algorithm` expects."""
+def rsl_train_cfg(ppo: PpoCfg, num_steps_per_env: int, multi_gpu: dict[str, int] | None = None) -> dict[str, Any]:
+    """The config dict rsl_rl's `PPO.construct_algorithm` expects (`multi_gpu`: data-parallel
+    ranks, see stairdog.distributed)."""
     critic = {
         "class_name": CNNModel,
         "hidden_dims": list(ppo.critic_hidden_dims),
@@ -216,7 +232,7 @@ def rsl_train_cfg(ppo: PpoCfg, num_steps_per_env: int) -> dict[str, Any]:
         "algorithm": algorithm,
         "actor": actor_cfg(ppo),
         "critic": critic,
-        "multi_gpu": None,
+        "multi_gpu": multi_gpu,
     }
 
 
@@ -264,6 +280,7 @@ def build_algorithm(
     reuse_encoder: bool = True,
     channels_last: bool | None = None,
     encoder_bf16: bool | None = None,
+    multi_gpu: dict[str, int] | None = None,
 ) -> SharedEncoderPPO:
     """PPO with actor, critic and rollout storage, built by rsl_rl from our config.
 
@@ -276,7 +293,7 @@ def build_algorithm(
     `None` means `ppo.encoder_bf16` (auto: on CPUs with native bfloat16). This one changes the
     computation, to bfloat16 rounding inside the encoder (tests/test_models.py bounds it).
     """
-    cfg = rsl_train_cfg(ppo, num_steps_per_env)
+    cfg = rsl_train_cfg(ppo, num_steps_per_env, multi_gpu)
     if encoder_bf16 is None:
         encoder_bf16 = resolve_encoder_bf16(ppo.encoder_bf16, device)
     if encoder_bf16 and not (ppo.share_cnn_encoder and reuse_encoder):

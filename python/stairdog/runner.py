@@ -21,7 +21,9 @@ import numpy as np
 import torch
 from rsl_rl.utils import check_nan
 
+from stairdog import distributed
 from stairdog.config import PpoCfg, RunnerCfg, table_dict
+from stairdog.distributed import Dist
 from stairdog.envs.rsl_adapter import RslEnvAdapter
 from stairdog.metrics import RolloutStats, csv_columns
 from stairdog.models import build_algorithm
@@ -67,19 +69,27 @@ class Trainer:
         device: str,
         on_iteration: Callable[[Trainer], None] | None = None,
         algorithm_options: dict[str, Any] | None = None,
+        dist: Dist | None = None,
     ) -> None:
         """Build the adapter and the algorithm; the run directory is attached later (`attach`).
-        `algorithm_options`: extra `build_algorithm` arguments (the learner benchmark's variants)."""
+        `algorithm_options`: extra `build_algorithm` arguments (the learner benchmark's variants).
+        `dist`: this process's data-parallel rank (stairdog.distributed), None for one process."""
         self.env = env
         self.ppo, self.runner = ppo, runner
         self.device = torch.device(device)
         self.on_iteration = on_iteration
+        self.dist = dist
         torch.manual_seed(runner.seed)
         self.venv = RslEnvAdapter(env, self.device)
         self.facts = env_facts(env)
+        options = dict(algorithm_options or {})
+        if dist is not None:
+            options["multi_gpu"] = dist.multi_gpu_cfg()
         self.alg = build_algorithm(
-            self.venv.get_observations(), self.venv, ppo, runner.num_steps_per_env, str(self.device), **(algorithm_options or {})
+            self.venv.get_observations(), self.venv, ppo, runner.num_steps_per_env, str(self.device), **options
         )
+        if dist is not None:
+            self.alg.broadcast_parameters()
         self.iteration = 0
         self.env_steps = 0
         self.wall_s = 0.0
@@ -123,9 +133,14 @@ class Trainer:
         self._resumed = True
 
     def _restore_levels(self, levels: list[int] | None) -> None:
-        """Put every env back on its checkpointed curriculum level, where the env allows it."""
+        """Put every env back on its checkpointed curriculum level, where the env allows it (a
+        data-parallel checkpoint holds every rank's levels, rank after rank)."""
         if levels is None:
             return
+        world = self.dist.world if self.dist is not None else 1
+        if world > 1 and len(levels) == self.venv.num_envs * world:
+            n = self.venv.num_envs
+            levels = levels[self.dist.rank * n : (self.dist.rank + 1) * n]
         if not hasattr(self.env, "set_levels"):
             print("note: the env has no set_levels(); the curriculum restarts from its initial levels")
         elif len(levels) != self.venv.num_envs:
@@ -153,65 +168,108 @@ class Trainer:
         if torch.cuda.is_available() and self.device.type == "cuda":
             out["rng"]["cuda"] = torch.cuda.get_rng_state_all()
         if hasattr(self.env, "levels"):
-            out["curriculum_levels"] = [int(x) for x in self.env.levels()]
+            levels = [int(x) for x in self.env.levels()]
+            if self.dist is not None:
+                levels = [lv for part in distributed.gather(levels, self.dist) for lv in part]
+            out["curriculum_levels"] = levels
+        if self.dist is not None:
+            out["world_size"] = self.dist.world
         return out
 
-    def save(self, deliver_sigint: bool = True) -> Path:
-        """Write the checkpoint of the current iteration (and latest.pt)."""
+    @property
+    def writes(self) -> bool:
+        """Whether this process writes the run folder (always, but for data-parallel ranks > 0)."""
+        return self.dist is None or self.dist.main
+
+    def save(self, deliver_sigint: bool = True) -> Path | None:
+        """Write the checkpoint of the current iteration (and latest.pt). Data-parallel: every rank
+        calls it (the curriculum levels are gathered), rank 0 writes; None on the others."""
+        payload = self.payload()
+        if not self.writes:
+            return None
         if self.run is None:
             raise RunError("Trainer.save before attach()")
-        return save_checkpoint(self.run.checkpoints, self.iteration, self.payload(), deliver_sigint)
+        return save_checkpoint(self.run.checkpoints, self.iteration, payload, deliver_sigint)
 
     def train(self, max_iterations: int) -> int:
         """Train until the run has `max_iterations` iterations; returns the exit code (0, or 130
         after Ctrl-C, with the checkpoint of the last completed iteration written)."""
-        if self.run is None:
+        if self.writes and self.run is None:
             raise RunError("Trainer.train before attach()")
+        name = self.run.name if self.run is not None else f"rank {self.dist.rank if self.dist else 0}"
         if self.iteration >= max_iterations:
-            print(f"{self.run.name}: already at iteration {self.iteration} >= max_iterations {max_iterations}; nothing to do")
+            print(f"{name}: already at iteration {self.iteration} >= max_iterations {max_iterations}; nothing to do")
             return 0
         from torch.utils.tensorboard import SummaryWriter
         from tqdm import tqdm
 
-        columns = csv_columns(self.facts["reward_terms"], int(self.env.num_levels))
-        csv_log = CsvLog(self.run.metrics, columns, keep_through=self.iteration if self._resumed else None)
-        writer = SummaryWriter(str(self.run.root), purge_step=self.iteration + 1 if self._resumed else None)
+        csv_log = writer = None
+        if self.writes:
+            columns = csv_columns(self.facts["reward_terms"], int(self.env.num_levels))
+            csv_log = CsvLog(self.run.metrics, columns, keep_through=self.iteration if self._resumed else None)
+            writer = SummaryWriter(str(self.run.root), purge_step=self.iteration + 1 if self._resumed else None)
         bar = tqdm(
-            total=max_iterations, initial=self.iteration, desc=self.run.name, unit="it", disable=not self.runner.progress_bar
+            total=max_iterations,
+            initial=self.iteration,
+            desc=name,
+            unit="it",
+            disable=not (self.runner.progress_bar and self.writes),
         )
         stats = RolloutStats(self.venv.num_envs, self.device)
         interrupted = False
         try:
-            with GracefulInterrupt() as stop:
+            with GracefulInterrupt(also_sigterm=self.dist is not None) as stop:
                 obs = self.venv.get_observations()
                 self.alg.train_mode()
                 while self.iteration < max_iterations:
                     obs, row = self.run_iteration(obs, stats, stop)
-                    csv_log.append(row)
-                    for key, value in row.items():
-                        if key != "iteration" and not (isinstance(value, float) and math.isnan(value)):
-                            writer.add_scalar(key if "/" in key else f"perf/{key}", value, self.iteration)
+                    if self.dist is not None:
+                        row = distributed.merge_rows(distributed.gather(row, self.dist))
+                    if csv_log is not None and writer is not None:
+                        csv_log.append(row)
+                        for key, value in row.items():
+                            if key != "iteration" and not (isinstance(value, float) and math.isnan(value)):
+                                writer.add_scalar(key if "/" in key else f"perf/{key}", value, self.iteration)
                     bar.update(1)
                     bar.set_postfix_str(_postfix(row))
                     if self.iteration % self.runner.save_interval == 0 or self.iteration == max_iterations:
                         self.save()
                     if self.on_iteration is not None:
                         self.on_iteration(self)
-                    stop.check()
+                    if self.dist is not None:
+                        # Every rank leaves at the same iteration, or the collectives would hang.
+                        if distributed.any_rank(stop.requested, self.dist):
+                            raise KeyboardInterrupt
+                    else:
+                        stop.check()
         except KeyboardInterrupt:
             interrupted = True
         finally:
             bar.close()
-            writer.close()
-            csv_log.close()
+            if writer is not None:
+                writer.close()
+            if csv_log is not None:
+                csv_log.close()
+        if self.dist is not None:
+            self._check_ranks_agree()
         if interrupted:
             # Saved under the number of the last completed update; the interrupted rollout is dropped.
             # (Only a second Ctrl-C can land inside an update, whose partly updated weights are then saved.)
             path = self.save(deliver_sigint=False)
-            print(f"interrupted: saved {path} (iteration {self.iteration}); continue with --resume {self.run.root}")
+            if self.writes:
+                print(f"interrupted: saved {path} (iteration {self.iteration}); continue with --resume {self.run.root}")
             return EXIT_INTERRUPTED
-        print(f"{self.run.name}: done, {self.iteration} iterations, {self.env_steps} env steps; latest: {self.run.latest}")
+        if self.writes:
+            print(f"{self.run.name}: done, {self.iteration} iterations, {self.env_steps} env steps; latest: {self.run.latest}")
         return 0
+
+    def _check_ranks_agree(self) -> None:
+        """Data-parallel: every rank must hold the same weights (the gradients are all-reduced)."""
+        digests = distributed.gather(distributed.weights_digest([self.alg.actor, self.alg.critic]), self.dist)
+        if any(d != digests[0] for d in digests[1:]):
+            raise RunError(f"data-parallel ranks hold different weights after iteration {self.iteration}")
+        if self.writes:
+            print(f"{self.dist.world} ranks in sync at iteration {self.iteration}")
 
     def run_iteration(self, obs: Any, stats: RolloutStats, stop: GracefulInterrupt) -> tuple[Any, dict[str, Any]]:
         """One rollout and one PPO update (train mode); returns the last observation and the CSV row,
@@ -227,12 +285,13 @@ class Trainer:
                     check_nan(obs, rewards, dones)
                 self.alg.process_env_step(obs, rewards, dones, extras)
                 stats.add_step(rewards, dones, extras["info"])
-                stop.check()
+                if self.dist is None:  # data-parallel ranks stop only between iterations, together
+                    stop.check()
             self.alg.compute_returns(obs)
         t1 = time.perf_counter()
         losses = self.alg.update()
         t2 = time.perf_counter()
-        steps = cfg.num_steps_per_env * self.venv.num_envs
+        steps = cfg.num_steps_per_env * self.venv.num_envs * (self.dist.world if self.dist else 1)
         self.iteration += 1
         self.env_steps += steps
         self.wall_s += t2 - t0

@@ -111,14 +111,20 @@ class GracefulInterrupt:
     and a KeyboardInterrupt from anywhere else take the same path (save, then exit).
     """
 
-    def __init__(self) -> None:
-        """Not installed until entered."""
+    def __init__(self, also_sigterm: bool = False) -> None:
+        """Not installed until entered. `also_sigterm`: SIGTERM asks to stop too, and a second
+        signal does not raise (data-parallel ranks: torchrun turns a Ctrl-C into SIGTERM for
+        its workers, and every rank must stop at the same iteration)."""
         self.requested = False
+        self.also_sigterm = also_sigterm
         self._old: Any = None
+        self._old_term: Any = None
         self._installed = False
 
     def _handle(self, signum: int, frame: Any) -> None:
         if self.requested:
+            if self.also_sigterm:
+                return
             raise KeyboardInterrupt
         self.requested = True
         print("\nCtrl-C: stopping after this step and saving a checkpoint (Ctrl-C again to stop now)", file=sys.stderr, flush=True)
@@ -131,12 +137,16 @@ class GracefulInterrupt:
     def __enter__(self) -> GracefulInterrupt:
         if threading.current_thread() is threading.main_thread():
             self._old = signal.signal(signal.SIGINT, self._handle)
+            if self.also_sigterm:
+                self._old_term = signal.signal(signal.SIGTERM, self._handle)
             self._installed = True
         return self
 
     def __exit__(self, *exc: Any) -> None:
         if self._installed:
             signal.signal(signal.SIGINT, self._old)
+            if self.also_sigterm:
+                signal.signal(signal.SIGTERM, self._old_term)
             self._installed = False
 
 

@@ -11,6 +11,10 @@ the file. A fresh run writes `runs/<name>/` (see stairdog.runs). `--init-from` s
 another run's policy (stage 2 from stage 1); `--resume` continues a run from its latest checkpoint
 with the config saved in it, the command-line overrides above applied.
 
+Data-parallel (`torchrun --standalone --nproc-per-node K -m stairdog.train ...`): K processes,
+each with `runner.num_envs` envs, one PPO update over all of them (stairdog.distributed); rank 0
+writes the run, counting every rank's env steps.
+
 Exit codes: 0 done; 130 stopped by Ctrl-C after writing a checkpoint; 2 bad arguments, config,
 run directory or checkpoint (the message names the file or key).
 """
@@ -22,10 +26,12 @@ import dataclasses
 import os
 import sys
 import time
+from pathlib import Path
 from typing import Any, Callable
 
 import torch
 
+from stairdog import distributed
 from stairdog.config import ConfigError, RunnerCfg, load_config, resolved_config_text
 from stairdog.runner import EXIT_INTERRUPTED, Trainer  # noqa: F401 (EXIT_INTERRUPTED is part of the CLI)
 from stairdog.runs import CheckpointError, RunDir, RunError, atomic_write_text, load_checkpoint
@@ -132,29 +138,42 @@ def _run(args: argparse.Namespace, argv: list[str], make_env: EnvFactory, on_ite
     if runner.save_interval < 1 or runner.num_envs < 1 or runner.num_steps_per_env < 1:
         raise ConfigError("runner.save_interval, runner.num_envs and runner.num_steps_per_env must be >= 1")
     device = resolve_device(runner.device)
+    dist = distributed.init(device)
+    device = distributed.rank_device(device, dist)
+    if dist is not None and not args.resume and (Path(runner.runs_dir) / runner.run_name).exists():
+        # Checked on every rank, so that none is left waiting in a collective for rank 0.
+        raise RunError(f"run directory {Path(runner.runs_dir) / runner.run_name} already exists")
 
     start_it = int(resume[1]["iteration"]) if resume else 0
+    seed = distributed.rank_seed(env_seed(runner.seed, start_it), dist)
     try:
-        env = make_env(str(env_config), runner.num_envs, seed=env_seed(runner.seed, start_it), threads=runner.threads)
+        env = make_env(str(env_config), runner.num_envs, seed=seed, threads=runner.threads)
     except ValueError as e:  # the env's config errors name the file and key
         raise ConfigError(str(e)) from None
-    trainer = Trainer(env, cfg.ppo, runner, device, on_iteration=on_iteration)
+    trainer = Trainer(env, cfg.ppo, runner, device, on_iteration=on_iteration, dist=dist)
     if resume:
         trainer.resume(*resume)
     elif runner.init_from:
         src = trainer.init_from(runner.init_from, critic=runner.init_critic)
         print(f"initialised from {src}")
 
-    # The run folder is made only once everything above worked, so a failed start leaves nothing.
-    if not args.resume:
-        run = RunDir.create(runner.runs_dir, runner.run_name)
     text = resolved_config_text(env.config_toml, cfg.ppo, runner)
-    atomic_write_text(run.config, text)
-    run.append_command(["python", "-m", "stairdog.train", *argv])
-    trainer.attach(run, text)
-    where = f"resuming {run.root} at iteration {start_it}" if resume else f"run {run.root}"
-    print(f"{where}: {runner.num_envs} envs on {device}, pid {os.getpid()}")
-    return trainer.train(runner.max_iterations)
+    if dist is None or dist.main:
+        # The run folder is made only once everything above worked, so a failed start leaves nothing.
+        if not args.resume:
+            run = RunDir.create(runner.runs_dir, runner.run_name)
+        atomic_write_text(run.config, text)
+        launcher = ["torchrun", f"--nproc-per-node={dist.world}", "-m"] if dist else ["python", "-m"]
+        run.append_command([*launcher, "stairdog.train", *argv])
+        trainer.attach(run, text)
+        where = f"resuming {run.root} at iteration {start_it}" if resume else f"run {run.root}"
+        ranks = f" x {dist.world} ranks" if dist else ""
+        print(f"{where}: {runner.num_envs} envs{ranks} on {device}, pid {os.getpid()}")
+    try:
+        return trainer.train(runner.max_iterations)
+    finally:
+        if dist is not None:
+            torch.distributed.destroy_process_group()
 
 
 if __name__ == "__main__":

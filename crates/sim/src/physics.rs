@@ -526,7 +526,7 @@ mod tests {
     #[test]
     fn fresh_world_has_18_dofs_and_exact_state() {
         let model = RobotModel::go2().unwrap();
-        let mut p = Physics::new(&model, &SimCfg::default(), None);
+        let mut p = Physics::new(&model, &SimCfg::default(), None, (0.0, [0.0; 3]));
         let mut s = ResetState::standing(&model, [0.1, -0.2, 0.5]);
         s.qd[4] = 0.7;
         s.lin_vel_w = [0.3, 0.0, -0.1];
@@ -546,7 +546,7 @@ mod tests {
     fn pd_modes_set_up_the_joints() {
         let model = RobotModel::go2().unwrap();
         let joint = |p: &Physics, j: usize| p.multibody().link(p.body_link[j + 1]).unwrap().joint;
-        let explicit = Physics::new(&model, &SimCfg::default(), None);
+        let explicit = Physics::new(&model, &SimCfg::default(), None, (0.0, [0.0; 3]));
         for j in 0..NUM_JOINTS {
             let jt = joint(&explicit, j);
             assert!(jt.data.motor_axes.is_empty());
@@ -556,7 +556,7 @@ mod tests {
             pd_mode: PdMode::Implicit,
             ..SimCfg::default()
         };
-        let mut motors = Physics::new(&model, &cfg, None);
+        let mut motors = Physics::new(&model, &cfg, None, (0.0, [0.0; 3]));
         let drives = std::array::from_fn(|j| Drive {
             target_rad: j as f32,
             half_range_nm: 2.0,
@@ -573,7 +573,7 @@ mod tests {
             pd_mode: PdMode::ImplicitSpring,
             ..SimCfg::default()
         };
-        let mut springs = Physics::new(&model, &cfg, None);
+        let mut springs = Physics::new(&model, &cfg, None, (0.0, [0.0; 3]));
         let on = std::array::from_fn(|j| Spring {
             active: j % 2 == 0,
             rest_rad: 0.5,

@@ -114,8 +114,9 @@ impl SimCfg {
         if !positive(self.dt_s) {
             return bad("dt_s", "must be a positive number of seconds");
         }
-        if self.decimation == 0 {
-            return bad("decimation", "must be at least 1");
+        // Upper bounds too: a count the config can set runs that many times per step.
+        if !(1..=100).contains(&self.decimation) {
+            return bad("decimation", "must be in 1..=100");
         }
         if !non_negative(self.kp) {
             return bad("kp", "must be >= 0");
@@ -132,11 +133,17 @@ impl SimCfg {
         if !non_negative(self.friction) {
             return bad("friction", "must be >= 0");
         }
-        if self.solver_iterations == 0 {
-            return bad("solver_iterations", "must be at least 1");
+        if !(1..=64).contains(&self.solver_iterations) {
+            return bad("solver_iterations", "must be in 1..=64");
         }
-        if self.pgs_iterations == 0 {
-            return bad("pgs_iterations", "must be at least 1");
+        if !(1..=64).contains(&self.pgs_iterations) {
+            return bad("pgs_iterations", "must be in 1..=64");
+        }
+        if self.stabilization_iterations > 64 {
+            return bad("stabilization_iterations", "must be in 0..=64");
+        }
+        if self.ccd_substeps > 64 {
+            return bad("ccd_substeps", "must be in 0..=64");
         }
         if !non_negative(self.gravity_m_s2) {
             return bad("gravity_m_s2", "must be >= 0");

@@ -112,6 +112,14 @@ impl StairParams {
 }
 
 /// Resolve and validate the parameters of one terrain.
+/// The most steps (or pyramid rings, or spiral treads) a staircase may have: every one is a
+/// collider and a mesh piece, and a config value must not be able to ask for billions.
+pub const MAX_STEPS: usize = 200;
+
+/// The largest length (or other size) a staircase parameter may have, m: beyond it the
+/// geometry's arithmetic leaves f32's useful range.
+pub const MAX_LENGTH_M: f32 = 100.0;
+
 pub(crate) fn resolve(
     kind: TerrainKind,
     spec: LevelSpec,
@@ -135,7 +143,19 @@ pub(crate) fn resolve(
             } else {
                 1.0
             };
-            (Some(d), format!("{kind}.train[{level}]"))
+            // A level between the two ends is their interpolation: check the ends first, so
+            // that a bad value is reported at the key that holds it.
+            let last = n - 1;
+            if 0 < level && level < last {
+                resolve(kind, LevelSpec::Train { level: 0 }, cfg, seed)?;
+                resolve(kind, LevelSpec::Train { level: last }, cfg, seed)?;
+            }
+            let path = match level {
+                0 => format!("{kind}.easy"),
+                l if l == last => format!("{kind}.hard"),
+                l => format!("{kind}.train[{l}] (between easy and hard)"),
+            };
+            (Some(d), path)
         }
         LevelSpec::Test { level } => (None, format!("{kind}.test[{level}]")),
     };
@@ -172,6 +192,7 @@ pub(crate) fn resolve(
                     ),
                 ));
             }
+            v.at_most("tile_m", l.tile_m, rings, "rings")?;
             let inverted = match l.sense {
                 PyramidSense::Platform => false,
                 PyramidSense::Pit => true,
@@ -213,7 +234,9 @@ pub(crate) fn resolve(
             v.at_least_one("first_steps", l.first_steps)?;
             v.non_negative("second_flight_m", l.second_flight_m)?;
             v.positive("top_landing_m", l.top_landing_m)?;
-            let second_steps = (l.second_flight_m / l.tread_m).round() as usize;
+            let second = (l.second_flight_m / l.tread_m).round();
+            v.at_most("second_flight_m", l.second_flight_m, second, "steps")?;
+            let second_steps = second as usize;
             let turn = draw_turn(l.turn, &mut rng);
             let shape = ShapeParams::LShaped {
                 first_steps: l.first_steps,
@@ -245,7 +268,9 @@ pub(crate) fn resolve(
             v.positive("top_landing_m", l.top_landing_m)?;
             let mid = l.column_radius_m + 0.5 * l.width_m;
             let flight_rad = TAU * l.revolutions;
-            let treads = ((flight_rad * mid) / l.tread_m).round().max(1.0) as usize;
+            let treads = ((flight_rad * mid) / l.tread_m).round().max(1.0);
+            v.at_most("revolutions", l.revolutions, treads, "treads")?;
+            let treads = treads as usize;
             let step_angle_rad = flight_rad / treads as f32;
             if step_angle_rad > FRAC_PI_2 {
                 return Err(v.err(
@@ -345,18 +370,18 @@ impl Check<'_> {
     }
 
     pub(crate) fn positive(&self, name: &str, x: f32) -> Result<(), TerrainError> {
-        if x.is_finite() && x > 0.0 {
+        if x > 0.0 && x <= MAX_LENGTH_M {
             Ok(())
         } else {
-            Err(self.err(name, x, "must be finite and > 0"))
+            Err(self.err(name, x, format!("must be > 0 and <= {MAX_LENGTH_M}")))
         }
     }
 
     pub(crate) fn non_negative(&self, name: &str, x: f32) -> Result<(), TerrainError> {
-        if x.is_finite() && x >= 0.0 {
+        if (0.0..=MAX_LENGTH_M).contains(&x) {
             Ok(())
         } else {
-            Err(self.err(name, x, "must be finite and >= 0"))
+            Err(self.err(name, x, format!("must be in [0, {MAX_LENGTH_M}]")))
         }
     }
 
@@ -369,10 +394,23 @@ impl Check<'_> {
     }
 
     fn at_least_one(&self, name: &str, n: usize) -> Result<(), TerrainError> {
-        if n >= 1 {
+        if (1..=MAX_STEPS).contains(&n) {
             Ok(())
         } else {
-            Err(self.err(name, n as f32, "must be >= 1"))
+            Err(self.err(name, n as f32, format!("must be in 1..={MAX_STEPS}")))
+        }
+    }
+
+    /// A count that `name = value` makes (`count` of `what`) stays within [`MAX_STEPS`].
+    fn at_most(&self, name: &str, value: f32, count: f32, what: &str) -> Result<(), TerrainError> {
+        if count <= MAX_STEPS as f32 {
+            Ok(())
+        } else {
+            Err(self.err(
+                name,
+                value,
+                format!("makes {count} {what}; at most {MAX_STEPS}"),
+            ))
         }
     }
 

@@ -24,9 +24,11 @@ fn negative_riser_is_named_with_its_value() {
     let mut cfg = TerrainCfg::default();
     cfg.straight.easy.riser_m = -0.05;
     let (param, msg) = err(TerrainKind::Straight, LevelSpec::Train { level: 0 }, &cfg);
-    assert_eq!(param, "straight.train[0].riser_m");
-    assert!(msg.contains("-0.05") && msg.contains(">= 0"), "{msg}");
-    // Later levels interpolate towards the valid hard row and are fine again.
+    assert_eq!(param, "straight.easy.riser_m");
+    assert!(msg.contains("-0.05") && msg.contains("[0, 100]"), "{msg}");
+    // The hard row alone is fine; a level between them is refused at the bad end's key.
+    let (param, _) = err(TerrainKind::Straight, LevelSpec::Train { level: 4 }, &cfg);
+    assert_eq!(param, "straight.easy.riser_m");
     assert!(
         generate(
             TerrainKind::Straight,
@@ -62,13 +64,13 @@ fn spirals_that_would_overlap_themselves_are_rejected() {
     let mut cfg = TerrainCfg::default();
     cfg.spiral.hard.revolutions = 0.8;
     let (param, msg) = err(TerrainKind::Spiral, LevelSpec::Train { level: 9 }, &cfg);
-    assert_eq!(param, "spiral.train[9].revolutions");
+    assert_eq!(param, "spiral.hard.revolutions");
     assert!(msg.contains("= 0.8:") && msg.contains("0.75"), "{msg}");
     // Few, wide wedges would not be convex quadrilaterals any more.
     cfg.spiral.hard.revolutions = 0.3;
     cfg.spiral.hard.tread_m = 3.0;
     let (param, msg) = err(TerrainKind::Spiral, LevelSpec::Train { level: 9 }, &cfg);
-    assert_eq!(param, "spiral.train[9].revolutions");
+    assert_eq!(param, "spiral.hard.revolutions");
     assert!(msg.contains("90"), "{msg}");
 }
 
@@ -105,7 +107,7 @@ fn other_bad_settings_are_named() {
     cfg.straight.easy.steps = 0;
     assert_eq!(
         err(TerrainKind::Straight, LevelSpec::Train { level: 3 }, &cfg).0,
-        "straight.train[3].steps"
+        "straight.easy.steps"
     );
 }
 

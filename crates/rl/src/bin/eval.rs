@@ -212,12 +212,11 @@ fn run(cli: &Cli) -> Result<bool, Failure> {
         if !sets.is_empty() {
             loaded.env_cfg = apply_overrides(&loaded.env_cfg, &sets)
                 .map_err(|e| Failure::Usage(format!("--set on {}: {e}", p.display())))?;
-            loaded.policy.card().check(
-                p,
-                &ObsLayout::default(),
-                &loaded.env_cfg,
-                runner.model(),
-            )?;
+            loaded
+                .policy
+                .card()
+                .check(p, &ObsLayout::default(), &loaded.env_cfg, runner.model())
+                .map_err(EvalError::from)?;
             loaded.config_origin += &format!(" with --set {}", cli.sets.join(" --set "));
         }
         policies.push(loaded);

@@ -9,7 +9,7 @@ use stairdog_rl::{EnvCfg, EnvError, VecEnv};
 use stairdog_terrain::TerrainKind;
 
 const ENVS: usize = 64;
-const STEPS_PER_TYPE: usize = 3907; // 4 types x 64 envs x 3907 steps > 10^6 env steps
+const STEPS_PER_TYPE: usize = 3960; // 4 types x 64 envs x 3960 steps, less the refused ones, > 10^6
 
 #[test]
 fn a_million_random_and_extreme_env_steps_never_panic_and_stay_finite() {

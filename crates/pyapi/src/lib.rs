@@ -11,6 +11,9 @@ mod sim_bench;
 
 mod evaluate;
 
+/// (env indices, their last observations) of `VecEnv.final_observations`.
+type FinalObs<'py> = (Bound<'py, PyArray1<i64>>, Bound<'py, PyArray2<f32>>);
+
 fn to_py(e: EnvError) -> PyErr {
     match e {
         EnvError::BadLength { .. } | EnvError::NonFiniteAction { .. } | EnvError::Config(_) => {
@@ -209,10 +212,7 @@ impl VecEnv {
     /// (indices int64 [K], observations float32 [K, obs_dim]) of the K envs whose episode ended
     /// in the last step: each one's last observation before its automatic reset (noise-free;
     /// zeros after a non-finite reset).
-    fn final_observations<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> PyResult<(Bound<'py, PyArray1<i64>>, Bound<'py, PyArray2<f32>>)> {
+    fn final_observations<'py>(&self, py: Python<'py>) -> PyResult<FinalObs<'py>> {
         let d = self.inner.obs_dim();
         let (mut idx, mut flat) = (Vec::new(), Vec::new());
         for (i, o) in self.inner.final_obs() {

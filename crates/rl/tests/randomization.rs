@@ -123,7 +123,8 @@ fn pushes_move_the_base_and_no_push_changes_nothing() {
 
 #[test]
 fn bad_ranges_are_errors_naming_the_key() {
-    let cases: [(fn(&mut EnvCfg), &str); 6] = [
+    type Mutation = fn(&mut EnvCfg);
+    let cases: [(Mutation, &str); 6] = [
         (|c| c.randomization.friction = [1.0, 0.5], "friction"),
         (
             |c| c.randomization.motor_strength = [0.0, 1.0],

@@ -108,11 +108,14 @@ mod tests {
         w
     }
 
-    fn key(s: &RobotState) -> ([f32; 3], [f32; 4], [f32; 12], [f32; 12]) {
+    /// Base position and orientation, joint positions and speeds.
+    type Key = ([f32; 3], [f32; 4], [f32; 12], [f32; 12]);
+
+    fn key(s: &RobotState) -> Key {
         (s.base_pos, s.base_quat, s.q, s.qd)
     }
 
-    fn trot(w: &mut World, steps: usize) -> Vec<([f32; 3], [f32; 4], [f32; 12], [f32; 12])> {
+    fn trot(w: &mut World, steps: usize) -> Vec<Key> {
         let model = w.model().clone();
         (0..steps)
             .map(|k| {

@@ -60,7 +60,8 @@ impl RewardTable {
                 cfg.approach_max_mps
             )));
         }
-        if !(cfg.joint_vel_excess_cap_rad_s > 0.0) {
+        let cap = cfg.joint_vel_excess_cap_rad_s;
+        if cap.is_nan() || cap <= 0.0 {
             return Err(ConfigError::Invalid(format!(
                 "reward.joint_vel_excess_cap_rad_s = {} must be > 0 (inf: no cap)",
                 cfg.joint_vel_excess_cap_rad_s

@@ -209,8 +209,10 @@ fn unclipped_terms_count_through_the_clip() {
 
 #[test]
 fn unknown_unclipped_term_is_an_error_naming_it() {
-    let mut cfg = RewardCfg::default();
-    cfg.unclipped_terms = vec!["collision_head".into()];
+    let cfg = RewardCfg {
+        unclipped_terms: vec!["collision_head".into()],
+        ..RewardCfg::default()
+    };
     let e = RewardTable::new(&cfg).unwrap_err().to_string();
     assert!(
         e.contains("collision_head") && e.contains("unclipped_terms"),

@@ -86,9 +86,11 @@ class CampaignCfg:
     threads: int = 0
     """Env and torch threads per process (0: all cores)."""
     ranks: int = 1
-    """Data-parallel processes (`torchrun --nproc-per-node`), each with the config's
-    `runner.num_envs` envs; 1 is one process. On a 2-core machine, 2 ranks of 1 thread each
-    outrun one process of 2 threads (docs/perf.md)."""
+    """Data-parallel processes (`torchrun --nproc-per-node`); 1 is one process. On a 2-core
+    machine, 2 ranks of 1 thread each outrun one process of 2 threads (docs/perf.md)."""
+    num_envs: int = 0
+    """Envs per process, overriding the run's `runner.num_envs` (0: the run's). With `ranks`,
+    `num_envs * ranks` = the run's envs keeps its batch and curriculum state as they were."""
     nice: int = 10
     """Niceness of the trainer, so builds and tests on the same cores stay responsive."""
     name: str = ""
@@ -140,6 +142,8 @@ def load_campaign(name: str | None, root: Path) -> CampaignCfg:
         raise CampaignError(f"{path}: threads must be >= 0, got {cfg.threads}")
     if cfg.ranks < 1:
         raise CampaignError(f"{path}: ranks must be >= 1, got {cfg.ranks}")
+    if cfg.num_envs < 0:
+        raise CampaignError(f"{path}: num_envs must be >= 0, got {cfg.num_envs}")
     return cfg
 
 
@@ -260,6 +264,8 @@ def start(
         train = ["-m", "stairdog.train", "--config", p.cfg.config, "--run-name", p.cfg.run, "--runs-dir", str(p.root / "runs")]
     if threads:
         train += ["--threads", str(threads)]
+    if p.cfg.num_envs:
+        train += ["--num-envs", str(p.cfg.num_envs)]
     train += ["--max-iterations", str(10**9)]
     p.state.mkdir(parents=True, exist_ok=True)
     _append_csv(
@@ -393,7 +399,9 @@ def snapshot(p: Paths, check: bool = False, eval_bin: str | None = None) -> dict
 
 
 def _keep_milestones(p: Paths, out: Path) -> None:
-    """Copy, for each multiple of `milestone_env_steps` reached, the first checkpoint past it."""
+    """Copy, for each multiple of `milestone_env_steps` reached, the first checkpoint past it
+    (env steps per iteration read from metrics.csv: they change when ranks or envs do)."""
+    steps_at = {int(r["iteration"]): int(float(r["env_steps"])) for r in _read_csv(p.run.metrics)}
     have = {f.name for f in out.glob("model_*.pt")}
     best: dict[int, tuple[int, Path]] = {}
     for f in p.run.checkpoints.glob("model_*.pt"):
@@ -401,19 +409,14 @@ def _keep_milestones(p: Paths, out: Path) -> None:
             it = int(f.stem.split("_")[1])
         except (IndexError, ValueError):
             continue
-        steps = it * _steps_per_iteration(p)
-        k = steps // p.cfg.milestone_env_steps
+        if it not in steps_at:
+            continue
+        k = steps_at[it] // p.cfg.milestone_env_steps
         if k >= 1 and (k not in best or it < best[k][0]):
             best[k] = (it, f)
     for _, (it, f) in sorted(best.items()):
         if f.name not in have:
             atomic_write_bytes(out / f.name, f.read_bytes())
-
-
-def _steps_per_iteration(p: Paths) -> int:
-    doc = tomllib.loads(p.run.config.read_text())
-    r = doc["runner"]
-    return int(r["num_envs"]) * int(r["num_steps_per_env"])
 
 
 def run_check_if_due(p: Paths, it: int, steps: int, eval_bin: str | None) -> bool:

@@ -59,3 +59,23 @@ def test_rank_metrics_merge_by_episode_counts():
     assert m["losses/value"] == 5.0  # rank 0's: the update is the same all-reduced one
     none = merge_rows([{**a, "episode/count": 0.0, "episode/success": math.nan}, {**b, "episode/count": 0.0, "episode/success": math.nan}])
     assert math.isnan(none["episode/success"])
+
+
+def test_a_one_process_run_continues_as_two_ranks_with_the_same_batch(tmp_path):
+    cfg = tmp_path / "tiny.toml"
+    cfg.write_text(
+        f'base = "{STAGE1}"\n[task]\nvariants_per_level = 1\n[ppo]\nnum_mini_batches = 2\nnum_learning_epochs = 1\n'
+        f'[runner]\nnum_envs = 4\nnum_steps_per_env = 8\nsave_interval = 1\nthreads = 1\nprogress_bar = false\n'
+        f'max_iterations = 2\nruns_dir = "{tmp_path / "runs"}"\ndevice = "cpu"\n'
+    )
+    one = subprocess.run([sys.executable, "-m", "stairdog.train", "--config", str(cfg), "--run-name", "mix"], cwd=tmp_path,
+                         capture_output=True, text=True, timeout=600)
+    assert one.returncode == 0, one.stderr[-3000:]
+    run = tmp_path / "runs" / "mix"
+    _, before = load_checkpoint(run)
+    proc = torchrun("--resume", str(run), "--num-envs", "2", "--max-iterations", "3", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    with open(run / "metrics.csv", newline="") as f:
+        assert [int(r["env_steps"]) for r in csv.DictReader(f)] == [32, 64, 96]  # 4 envs, then 2 ranks x 2
+    _, after = load_checkpoint(run)
+    assert len(after["curriculum_levels"]) == len(before["curriculum_levels"]) == 4

@@ -109,6 +109,11 @@ def test_a_campaign_is_one_run_across_ctrl_c_fresh_clone_and_sigkill(tmp_path):
     assert float(body[it1 - 1]["losses/learning_rate"]) == pytest.approx(lr_snap)
     _, ckpt2 = load_checkpoint(p.run.checkpoints / f"model_{it1 + 1}.pt")
     assert len(ckpt2["curriculum_levels"]) == 4
+    # A second snapshot, after the fresh clone, keeps one milestone per multiple of 96 steps.
+    campaign.snapshot(p)
+    kept = sorted(int(f.stem.split("_")[1]) for f in (p.snap / "milestones").glob("model_*.pt"))
+    multiples = [it * STEPS_PER_IT // 96 for it in kept]
+    assert len(set(multiples)) == len(multiples) and kept[0] == 3, kept
 
 
 def test_metrics_through_keeps_complete_rows_up_to_the_checkpoint(tmp_path):

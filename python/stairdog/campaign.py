@@ -403,6 +403,8 @@ def _keep_milestones(p: Paths, out: Path) -> None:
     (env steps per iteration read from metrics.csv: they change when ranks or envs do)."""
     steps_at = {int(r["iteration"]): int(float(r["env_steps"])) for r in _read_csv(p.run.metrics)}
     have = {f.name for f in out.glob("model_*.pt")}
+    # Multiples already kept (a fresh clone has the snapshot's milestones, not their run files).
+    covered = {steps_at[it] // p.cfg.milestone_env_steps for it in (_iteration(n) for n in have) if it in steps_at}
     best: dict[int, tuple[int, Path]] = {}
     for f in p.run.checkpoints.glob("model_*.pt"):
         try:
@@ -412,11 +414,19 @@ def _keep_milestones(p: Paths, out: Path) -> None:
         if it not in steps_at:
             continue
         k = steps_at[it] // p.cfg.milestone_env_steps
-        if k >= 1 and (k not in best or it < best[k][0]):
+        if k >= 1 and k not in covered and (k not in best or it < best[k][0]):
             best[k] = (it, f)
     for _, (it, f) in sorted(best.items()):
         if f.name not in have:
             atomic_write_bytes(out / f.name, f.read_bytes())
+
+
+def _iteration(name: str) -> int:
+    """`model_<it>.pt` -> it (-1 for another name)."""
+    try:
+        return int(Path(name).stem.split("_")[1])
+    except (IndexError, ValueError):
+        return -1
 
 
 def run_check_if_due(p: Paths, it: int, steps: int, eval_bin: str | None) -> bool:

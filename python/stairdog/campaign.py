@@ -438,7 +438,10 @@ def run_check_if_due(p: Paths, it: int, steps: int, eval_bin: str | None) -> boo
     tmp = p.state / "check"
     tmp.mkdir(exist_ok=True)
     onnx = tmp / f"model_{it}.onnx"
-    subprocess.run([sys.executable, "-m", "stairdog.export", str(p.snap / "latest.pt"), "--out", str(onnx)], check=True, cwd=p.root)
+    exp = subprocess.run([sys.executable, "-m", "stairdog.export", str(p.snap / "latest.pt"), "--out", str(onnx)], cwd=p.root,
+                         capture_output=True, text=True)
+    if exp.returncode != 0:
+        raise CampaignError(f"the quick check's export failed: {exp.stderr.strip()[-1500:]}")
     out = tmp / f"eval_{it}"
     cmd = [eval_bin] if eval_bin else ["cargo", "run", "--release", "--quiet", "--bin", "eval", "--"]
     cmd += [
@@ -455,7 +458,10 @@ def run_check_if_due(p: Paths, it: int, steps: int, eval_bin: str | None) -> boo
         "--out",
         str(out),
     ]
-    subprocess.run(["nice", "-n", "5", *cmd], check=True, cwd=p.root)
+    proc = subprocess.run(["nice", "-n", "5", *cmd], cwd=p.root, capture_output=True, text=True)
+    if proc.returncode != 0:
+        hint = " (an eval binary older than the run's config? rebuild it: cargo build --release --bin eval)"
+        raise CampaignError(f"the quick check's eval failed{hint}: {proc.stderr.strip()[-1500:]}")
     rows = _read_csv(out / "metrics.csv")
     if not rows:
         raise CampaignError(f"eval wrote no rows to {out / 'metrics.csv'}")

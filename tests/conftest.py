@@ -70,6 +70,22 @@ def write_config(folder: Path, name: str = "tiny.toml", ppo: dict | None = None,
     return path
 
 
+@pytest.fixture(scope="session")
+def exe(tmp_path_factory):
+    """The `eval` executable (tests/eval_support.py builds it once per session)."""
+    from eval_support import eval_binary
+
+    return eval_binary(tmp_path_factory)
+
+
+@pytest.fixture(scope="session")
+def policy(tmp_path_factory):
+    """An untrained exported policy whose card matches the env (tests/eval_support.py)."""
+    from eval_support import untrained_policy
+
+    return untrained_policy(tmp_path_factory)
+
+
 @pytest.fixture
 def tiny_config(tmp_path: Path) -> Path:
     """A 16-env, 2-iteration CPU config writing runs under tmp_path/runs."""

@@ -12,7 +12,7 @@ import sys
 import pytest
 
 from conftest import STAGE1
-from stairdog.distributed import merge_rows
+from stairdog.metrics import merge_rows
 from stairdog.runs import load_checkpoint
 
 pytest.importorskip("stairdog._native")

@@ -10,20 +10,10 @@ import shutil
 
 import pytest
 
-from eval_support import eval_binary, recorded_run, run_eval, short_config, untrained_policy
+from eval_support import recorded_run, run_eval, short_config
 
 COLUMNS = ("terrain,level,riser_m,episodes,success_rate,success_ci_low,success_ci_high,mean_lin_vel_mps,"
            "climb_rate_mps,pos_error_m,heading_error_rad,mean_power_w,falls,timeouts").split(",")
-
-
-@pytest.fixture(scope="module")
-def exe(tmp_path_factory):
-    return eval_binary(tmp_path_factory)
-
-
-@pytest.fixture(scope="module")
-def policy(tmp_path_factory):
-    return untrained_policy(tmp_path_factory)
 
 
 def read_csv(path):

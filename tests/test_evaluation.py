@@ -8,21 +8,11 @@ import csv
 
 import pytest
 
-from eval_support import eval_binary, run_eval, short_config, untrained_policy
+from eval_support import run_eval, short_config
 from stairdog.config import ConfigError
 from stairdog.evaluation import evaluate, parse_levels
 
 ARGS = {"terrain": "straight", "levels": "1,5", "episodes": 3, "seed": 4}
-
-
-@pytest.fixture(scope="module")
-def exe(tmp_path_factory):
-    return eval_binary(tmp_path_factory)
-
-
-@pytest.fixture(scope="module")
-def policy(tmp_path_factory):
-    return untrained_policy(tmp_path_factory)
 
 
 def binary_cells(exe, policy, cfg, out, *extra):
@@ -72,6 +62,7 @@ def test_overrides_and_task_names_reach_the_env(exe, policy, tmp_path):
     proc = run_eval(exe, "--policy", str(policy), "--config", "Stairdog-Straight-v0", "--terrain", "straight", "--levels", "1",
                     "--episodes", "1", "--record", "0", "--out", str(tmp_path / "task"))
     assert "neither a file nor a task name" not in proc.stderr
+    assert proc.returncode == 0 and "env config from configs/stage2_straight.toml" in proc.stdout, proc.stderr
     proc = run_eval(exe, "--policy", str(policy), "--config", "Stairdog-Ladder-v0", "--out", str(tmp_path / "x"))
     assert proc.returncode == 2 and "neither a file nor a task name" in proc.stderr
     proc = run_eval(exe, "--policy", str(policy), "--set", "task.no_such=1", "--out", str(tmp_path / "y"))

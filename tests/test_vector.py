@@ -49,10 +49,11 @@ def test_same_seed_same_observations_and_steps():
 def test_an_ended_episode_reports_its_final_observation():
     envs = stairdog.make_vec("Stairdog-Straight-v0", num_envs=2, seed=0, threads=1, overrides=SHORT)
     envs.reset(seed=0)
-    zero = np.zeros((2, 12), np.float32)
+    act = np.full((2, 12), 0.3, np.float32)  # every step's action, so the last one is known
+    la = next(slice(o, o + n) for name, o, n in envs.native.obs_layout if name == "last_action")
     seen = 0
     for _ in range(12):
-        obs, _, term, trunc, info = envs.step(zero)
+        obs, _, term, trunc, info = envs.step(act)
         done = term | trunc
         if not done.any():
             assert "final_obs" not in info
@@ -64,6 +65,8 @@ def test_an_ended_episode_reports_its_final_observation():
                 final = info["final_obs"][i]
                 assert final.shape == obs[i].shape and np.isfinite(final).all()
                 assert not np.array_equal(final, obs[i])  # obs[i] is the new episode's first
+                # The ended episode's last observation saw the action; the new episode's none yet.
+                assert np.allclose(final[la], 0.3) and np.all(obs[i][la] == 0.0)
             else:
                 assert info["final_obs"][i] is None
     assert seen >= 2  # 5-step episodes in 12 steps

@@ -48,6 +48,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from stairdog.metrics import merge_rows
 from stairdog.runs import RunDir, atomic_write_bytes, atomic_write_text, load_checkpoint
 
 CAMPAIGNS_DIR = Path("campaigns")
@@ -216,12 +217,13 @@ def running_pid(p: Paths) -> int | None:
     return pid if "stairdog.train" in cmd else None
 
 
-def restore_from_snapshot(p: Paths) -> bool:
-    """Rebuild `runs/<run>/` from the committed snapshot; False when there is none."""
+def restore_from_snapshot(p: Paths) -> dict[str, Any] | None:
+    """Rebuild `runs/<run>/` from the committed snapshot; its checkpoint, or None when there is
+    none."""
     snap = p.snap
     if not (snap / "latest.pt").is_file():
-        return False
-    load_checkpoint(snap / "latest.pt")  # a corrupt snapshot is an error here, not mid-training
+        return None
+    _, payload = load_checkpoint(snap / "latest.pt")  # a corrupt snapshot fails here, not mid-training
     run = p.run
     run.checkpoints.mkdir(parents=True, exist_ok=True)
     for name in ("config.toml", "command.txt", "metrics.csv"):
@@ -233,7 +235,7 @@ def restore_from_snapshot(p: Paths) -> bool:
     if not run.config.is_file():
         raise CampaignError(f"snapshot {snap} has latest.pt but no config.toml")
     atomic_write_bytes(run.latest, (snap / "latest.pt").read_bytes())
-    return True
+    return payload
 
 
 def start(
@@ -244,14 +246,15 @@ def start(
     if (pid := running_pid(p)) is not None:
         raise CampaignError(f"campaign {p.cfg.name} is already running (pid {pid}); `status` shows it, `stop` ends it")
     run = p.run
+    payload = None
     if run.latest.is_file():
         how = f"continuing {run.root} (local checkpoint)"
-    elif restore_from_snapshot(p):
+        _, payload = load_checkpoint(run.latest)
+    elif (payload := restore_from_snapshot(p)) is not None:
         how = f"continuing from the snapshot {p.snap}"
     else:
         how = f"fresh run from {p.cfg.config}"
-    if run.latest.is_file():
-        _, payload = load_checkpoint(run.latest)
+    if payload is not None:
         it, steps = int(payload["iteration"]), int(payload["env_steps"])
         train = ["-m", "stairdog.train", "--resume", str(run.root)]
     else:
@@ -292,10 +295,10 @@ def start(
     if p.cfg.ranks > 1:
         launch = [python, "-m", "torch.distributed.run", "--standalone", f"--nproc-per-node={p.cfg.ranks}"]
     cmd = ["nice", "-n", str(nice), "timeout", "--foreground", "--signal=INT", f"--kill-after={KILL_AFTER_S}", str(budget_s), *launch, *train]
-    log = open(p.log, "a", encoding="utf-8")
-    log.write(f"\n== {dt.datetime.now().isoformat(timespec='seconds')} {how}: {' '.join(cmd)}\n")
-    log.flush()
-    proc = subprocess.Popen(cmd, cwd=p.root, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=detach)
+    with open(p.log, "a", encoding="utf-8") as log:  # the trainer keeps its own copy of the fd
+        log.write(f"\n== {dt.datetime.now().isoformat(timespec='seconds')} {how}: {' '.join(cmd)}\n")
+        log.flush()
+        proc = subprocess.Popen(cmd, cwd=p.root, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=detach)
     atomic_write_text(p.pid_file, f"{proc.pid}\n")
     print(f"campaign {p.cfg.name}: {how}; pid {proc.pid}, budget {budget_s} s; log {p.log}")
     return proc
@@ -336,10 +339,10 @@ def _read_csv(path: Path) -> list[dict[str, str]]:
 def _append_csv(path: Path, columns: list[str], row: dict[str, Any]) -> None:
     """Append `row`; a file written with fewer columns is rewritten with these (old rows get
     empty cells for the new ones)."""
-    old = _read_csv(path)
-    if path.is_file() and (not old or list(old[0]) != columns):
+    if path.is_file():
         with path.open(newline="", encoding="utf-8") as f:
-            header = next(csv.reader(f), [])
+            reader = csv.DictReader(f)
+            header, old = reader.fieldnames or [], list(reader)
         if header != columns:
             out = io.StringIO()
             w = csv.DictWriter(out, fieldnames=columns, restval="")
@@ -407,10 +410,7 @@ def _keep_milestones(p: Paths, out: Path) -> None:
     covered = {steps_at[it] // p.cfg.milestone_env_steps for it in (_iteration(n) for n in have) if it in steps_at}
     best: dict[int, tuple[int, Path]] = {}
     for f in p.run.checkpoints.glob("model_*.pt"):
-        try:
-            it = int(f.stem.split("_")[1])
-        except (IndexError, ValueError):
-            continue
+        it = _iteration(f.name)
         if it not in steps_at:
             continue
         k = steps_at[it] // p.cfg.milestone_env_steps
@@ -532,22 +532,18 @@ def campaign_table(p: Paths) -> str:
         window = max(1, round(len(rows) / 12))
         for a in range(0, len(rows), window):
             seg = rows[a : a + window]
-            n = sum(_f(r["episode/count"]) for r in seg if _f(r["episode/count"]) == _f(r["episode/count"]))
-            goals = _wmean(seg, "episode/success")
-            falls = _wmean(seg, "episode/fall")
-            cells = []
-            for lv in levels:
-                m = sum(_f(r[f"curriculum/ended_level_{lv}"]) for r in seg if _f(r[f"curriculum/ended_level_{lv}"]) > 0)
-                if m == 0:
-                    cells.append("")
-                    continue
-                g = _wmean(seg, f"curriculum/success_level_{lv}", f"curriculum/ended_level_{lv}")
-                fl = _wmean(seg, f"curriculum/fall_level_{lv}", f"curriculum/ended_level_{lv}")
-                cells.append(f"{g:.2f} / {fl:.2f}")
+            m = _merged(seg)
+            cells = [
+                f"{m[f'curriculum/success_level_{lv}']:.2f} / {m[f'curriculum/fall_level_{lv}']:.2f}"
+                if m[f"curriculum/ended_level_{lv}"] > 0
+                else ""
+                for lv in levels
+            ]
             x0 = _f(rows[a - 1]["env_steps"]) / 1e6 if a else 0.0  # the window starts where the last ended
             x1 = _f(seg[-1]["env_steps"]) / 1e6
             out.append(
-                f"| {x0:.2f}-{x1:.2f} | {_f(seg[-1]['wall_s']) / 3600:.2f} | {n:.0f} | {goals:.2f} | {falls:.2f} | "
+                f"| {x0:.2f}-{x1:.2f} | {_f(seg[-1]['wall_s']) / 3600:.2f} | {m['episode/count']:.0f} | "
+                f"{m['episode/success']:.2f} | {m['episode/fall']:.2f} | "
                 f"{_f(seg[-1]['curriculum/mean_level']):.2f} | " + " | ".join(cells) + " |"
             )
     out += ["", "## Quick test-stairs checks", ""]
@@ -570,21 +566,17 @@ def campaign_table(p: Paths) -> str:
     return "\n".join(out)
 
 
-def _wmean(rows: list[dict[str, str]], col: str, weight: str = "episode/count") -> float:
-    num = den = 0.0
-    for r in rows:
-        v, w = _f(r.get(col)), _f(r.get(weight))
-        if v == v and w == w and w > 0:
-            num += v * w
-            den += w
-    return num / den if den else float("nan")
+def _merged(rows: list[dict[str, str]]) -> dict[str, Any]:
+    """metrics.csv rows (text) as one: `stairdog.metrics.merge_rows`, episode-weighted."""
+    return merge_rows([{k: _f(v) for k, v in r.items()} for r in rows])
 
 
 def status(p: Paths) -> dict[str, Any]:
     """Whether the trainer runs, and the run's last metrics row."""
     pid = running_pid(p)
-    rows = _read_csv(p.run.metrics) if p.run.metrics.is_file() else []
+    rows = _read_csv(p.run.metrics)
     last = rows[-1] if rows else {}
+    recent = _merged(rows[-20:]) if rows else {}
     return {
         "campaign": p.cfg.name,
         "run": str(p.run.root),
@@ -594,8 +586,8 @@ def status(p: Paths) -> dict[str, Any]:
         "env_steps": int(last["env_steps"]) if last else None,
         "env_steps_per_s": round(_f(last.get("perf/env_steps_per_s")), 1) if last else None,
         "mean_level": round(_f(last.get("curriculum/mean_level")), 3) if last else None,
-        "goal_rate_last_20": round(_wmean(rows[-20:], "episode/success"), 3) if rows else None,
-        "fall_rate_last_20": round(_wmean(rows[-20:], "episode/fall"), 3) if rows else None,
+        "goal_rate_last_20": round(recent["episode/success"], 3) if rows else None,
+        "fall_rate_last_20": round(recent["episode/fall"], 3) if rows else None,
         "snapshot": str(p.snap),
     }
 

@@ -7,7 +7,7 @@ CPU, NCCL on CUDA). rsl_rl's PPO then does the rest of the data parallelism: it 
 gradients of every mini-batch and the KL of the adaptive learning rate, and the observation
 normaliser's statistics; parameters are broadcast from rank 0 at the start. What is ours: each
 rank's envs get their own seed; rank 0 alone writes the run folder, from the metrics of all ranks
-merged (`merge_rows`) and a checkpoint holding every rank's curriculum levels; a stop (Ctrl-C,
+merged (`stairdog.metrics.merge_rows`) and a checkpoint holding every rank's curriculum levels; a stop (Ctrl-C,
 the SIGTERM torchrun turns it into, or a budget's SIGINT) is agreed at an iteration boundary so
 every rank leaves the collectives at the same point; at the end the ranks check that their
 weights are identical.
@@ -15,7 +15,6 @@ weights are identical.
 
 from __future__ import annotations
 
-import math
 import os
 from dataclasses import dataclass
 from typing import Any
@@ -82,41 +81,6 @@ def gather(obj: Any, dist: Dist) -> list[Any]:
     """Every rank's `obj`, in rank order, on every rank (a collective)."""
     out: list[Any] = [None] * dist.world
     torch.distributed.all_gather_object(out, obj)
-    return out
-
-
-def _finite(v: Any) -> bool:
-    return isinstance(v, (int, float)) and not (isinstance(v, float) and math.isnan(v))
-
-
-def merge_rows(rows: list[dict[str, Any]]) -> dict[str, Any]:
-    """One metrics row from every rank's row of the same iteration: episode means weighted by the
-    episodes each rank ended, per-level rates by the episodes ended on that level, counts summed,
-    the mean level averaged over ranks (equal env counts), losses and times from rank 0 (the
-    losses are of the same, all-reduced update)."""
-    out = dict(rows[0])
-    counts = [float(r.get("episode/count", 0.0) or 0.0) for r in rows]
-    total = sum(counts)
-    out["episode/count"] = total
-    for key in rows[0]:
-        if key.startswith(("episode/", "reward/")) and key not in ("episode/count", "episode/step_reward"):
-            num = sum(c * r[key] for c, r in zip(counts, rows) if c > 0 and _finite(r.get(key)))
-            den = sum(c for c, r in zip(counts, rows) if c > 0 and _finite(r.get(key)))
-            out[key] = num / den if den > 0 else math.nan
-    for key in ("episode/step_reward", "curriculum/mean_level"):
-        vals = [r[key] for r in rows if _finite(r.get(key))]
-        out[key] = sum(vals) / len(vals) if vals else math.nan
-    levels = sorted({int(k.rsplit("_", 1)[1]) for r in rows for k in r if k.startswith("curriculum/ended_level_")})
-    for lv in levels:
-        ended = [float(r.get(f"curriculum/ended_level_{lv}", 0.0) or 0.0) for r in rows]
-        out[f"curriculum/ended_level_{lv}"] = sum(ended)
-        for what in ("success", "fall"):
-            key = f"curriculum/{what}_level_{lv}"
-            num = sum(n * r[key] for n, r in zip(ended, rows) if n > 0 and _finite(r.get(key)))
-            den = sum(n for n, r in zip(ended, rows) if n > 0 and _finite(r.get(key)))
-            out[key] = num / den if den > 0 else math.nan
-    if any("perf/non_finite_resets" in r for r in rows):
-        out["perf/non_finite_resets"] = sum(float(r.get("perf/non_finite_resets", 0.0)) for r in rows)
     return out
 
 

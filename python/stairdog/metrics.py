@@ -129,3 +129,38 @@ class RolloutStats:
                 for what in ("success", "fall"):
                     out[f"curriculum/{what}_level_{level}"] = self._by_level[what][level] / n if n > 0 else math.nan
         return out
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not (isinstance(v, float) and math.isnan(v))
+
+
+def merge_rows(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """One metrics row from several: the rows of one iteration's data-parallel ranks, or a window
+    of a run's iterations. Episode means are weighted by the episodes each row ended, per-level
+    rates by the episodes ended on that level, counts summed, the step reward and mean level
+    averaged; everything else (losses, times) is the first row's."""
+    out = dict(rows[0])
+    counts = [float(r.get("episode/count", 0.0) or 0.0) for r in rows]
+    total = sum(counts)
+    out["episode/count"] = total
+    for key in rows[0]:
+        if key.startswith(("episode/", "reward/")) and key not in ("episode/count", "episode/step_reward"):
+            num = sum(c * r[key] for c, r in zip(counts, rows) if c > 0 and _finite(r.get(key)))
+            den = sum(c for c, r in zip(counts, rows) if c > 0 and _finite(r.get(key)))
+            out[key] = num / den if den > 0 else math.nan
+    for key in ("episode/step_reward", "curriculum/mean_level"):
+        vals = [r[key] for r in rows if _finite(r.get(key))]
+        out[key] = sum(vals) / len(vals) if vals else math.nan
+    levels = sorted({int(k.rsplit("_", 1)[1]) for r in rows for k in r if k.startswith("curriculum/ended_level_")})
+    for lv in levels:
+        ended = [float(r.get(f"curriculum/ended_level_{lv}", 0.0) or 0.0) for r in rows]
+        out[f"curriculum/ended_level_{lv}"] = sum(ended)
+        for what in ("success", "fall"):
+            key = f"curriculum/{what}_level_{lv}"
+            num = sum(n * r[key] for n, r in zip(ended, rows) if n > 0 and _finite(r.get(key)))
+            den = sum(n for n, r in zip(ended, rows) if n > 0 and _finite(r.get(key)))
+            out[key] = num / den if den > 0 else math.nan
+    if any("perf/non_finite_resets" in r for r in rows):
+        out["perf/non_finite_resets"] = sum(float(r.get("perf/non_finite_resets", 0.0)) for r in rows)
+    return out

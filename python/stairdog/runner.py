@@ -25,7 +25,7 @@ from stairdog import distributed
 from stairdog.config import PpoCfg, RunnerCfg, table_dict
 from stairdog.distributed import Dist
 from stairdog.envs.rsl_adapter import RslEnvAdapter
-from stairdog.metrics import RolloutStats, csv_columns
+from stairdog.metrics import RolloutStats, csv_columns, merge_rows
 from stairdog.models import build_algorithm
 from stairdog.runs import CheckpointError, CsvLog, GracefulInterrupt, RunDir, RunError, load_checkpoint, save_checkpoint
 
@@ -150,8 +150,19 @@ class Trainer:
             self.env.set_levels(np.asarray(levels, dtype=np.int64))
             self.venv.reset()
 
-    def payload(self) -> dict[str, Any]:
-        """Everything a checkpoint holds besides `format` and `iteration`."""
+    def _levels(self) -> list[int] | None:
+        """Every env's curriculum level (data-parallel: every rank's, rank after rank; a
+        collective, so every rank calls it)."""
+        if not hasattr(self.env, "levels"):
+            return None
+        levels = [int(x) for x in self.env.levels()]
+        if self.dist is not None:
+            levels = [lv for part in distributed.gather(levels, self.dist) for lv in part]
+        return levels
+
+    def payload(self, levels: list[int] | None = None) -> dict[str, Any]:
+        """Everything a checkpoint holds besides `format` and `iteration` (`levels`: from
+        `_levels()`, when already gathered)."""
         out = self.alg.save()
         out.update(
             {
@@ -167,10 +178,8 @@ class Trainer:
         )
         if torch.cuda.is_available() and self.device.type == "cuda":
             out["rng"]["cuda"] = torch.cuda.get_rng_state_all()
-        if hasattr(self.env, "levels"):
-            levels = [int(x) for x in self.env.levels()]
-            if self.dist is not None:
-                levels = [lv for part in distributed.gather(levels, self.dist) for lv in part]
+        levels = self._levels() if levels is None else levels
+        if levels is not None:
             out["curriculum_levels"] = levels
         if self.dist is not None:
             out["world_size"] = self.dist.world
@@ -184,12 +193,12 @@ class Trainer:
     def save(self, deliver_sigint: bool = True) -> Path | None:
         """Write the checkpoint of the current iteration (and latest.pt). Data-parallel: every rank
         calls it (the curriculum levels are gathered), rank 0 writes; None on the others."""
-        payload = self.payload()
+        levels = self._levels()
         if not self.writes:
             return None
         if self.run is None:
             raise RunError("Trainer.save before attach()")
-        return save_checkpoint(self.run.checkpoints, self.iteration, payload, deliver_sigint)
+        return save_checkpoint(self.run.checkpoints, self.iteration, self.payload(levels), deliver_sigint)
 
     def train(self, max_iterations: int) -> int:
         """Train until the run has `max_iterations` iterations; returns the exit code (0, or 130
@@ -224,7 +233,7 @@ class Trainer:
                 while self.iteration < max_iterations:
                     obs, row = self.run_iteration(obs, stats, stop)
                     if self.dist is not None:
-                        row = distributed.merge_rows(distributed.gather(row, self.dist))
+                        row = merge_rows(distributed.gather(row, self.dist))
                     if csv_log is not None and writer is not None:
                         csv_log.append(row)
                         for key, value in row.items():

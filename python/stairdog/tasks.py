@@ -102,27 +102,25 @@ def _key(k: str) -> str:
 
 
 def overrides_toml(base: Path, overrides: Mapping[str, Any]) -> str:
-    """A TOML document `base = <base>` with the overrides as tables."""
+    """A TOML document `base = <base>` with one dotted-key line per override
+    (`reward.weights.termination = -100.0`), which TOML reads as the nested tables."""
     lines = [f"base = {_toml_value(str(Path(base).resolve()))}"]
 
-    def emit(table: dict[str, Any], prefix: str) -> None:
-        scalars = {k: v for k, v in table.items() if not isinstance(v, dict)}
-        if scalars:
-            lines.append(f"\n[{prefix}]")
-            for k, v in scalars.items():
-                try:
-                    lines.append(f"{_key(k)} = {_toml_value(v)}")
-                except TypeError as e:
-                    raise ConfigError(f"override {prefix}.{k} = {v!r}: {e}") from None
+    def emit(table: dict[str, Any], keys: list[str]) -> None:
         for k, v in table.items():
             if isinstance(v, dict):
-                emit(v, f"{prefix}.{_key(k)}")
+                emit(v, [*keys, _key(k)])
+                continue
+            try:
+                lines.append(f"{'.'.join([*keys, _key(k)])} = {_toml_value(v)}")
+            except TypeError as e:
+                raise ConfigError(f"override {'.'.join([*keys, k])} = {v!r}: {e}") from None
 
     tree = nest(overrides)
     for k, v in tree.items():
         if not isinstance(v, dict):
             raise ConfigError(f"override {k} = {v!r}: top-level keys are tables (e.g. runner.num_envs), not values")
-        emit(v, _key(k))
+    emit(tree, [])
     return "\n".join(lines) + "\n"
 
 

@@ -20,6 +20,7 @@ the current env.
 from __future__ import annotations
 
 import os
+import tomllib
 from typing import Any, Mapping
 
 import numpy as np
@@ -48,13 +49,11 @@ class StairdogVectorEnv(VectorEnv):
     ) -> None:
         """`task`: a task name (`configs/tasks.toml`) or a config file; `overrides`: config
         keys to change (`{"task.episode_length_s": 5.0}`), checked like the file."""
-        from stairdog import VecEnv
-
-        self._make = lambda s: self._build(VecEnv, task, num_envs, s, threads, overrides)
-        self._env = self._make(seed)
+        self._args = (task, num_envs, threads, overrides)
+        self._env = self._build(seed)
         self.num_envs = int(self._env.num_envs)
         d = int(self._env.obs_dim)
-        clip = float(self._clip)
+        clip = float(tomllib.loads(self._env.config_toml)["action"]["clip"])
         self.single_observation_space = gym.spaces.Box(-np.inf, np.inf, (d,), np.float32)
         self.single_action_space = gym.spaces.Box(-clip, clip, (int(self._env.action_dim),), np.float32)
         self.observation_space = gym.vector.utils.batch_space(self.single_observation_space, self.num_envs)
@@ -63,13 +62,13 @@ class StairdogVectorEnv(VectorEnv):
         self.render_mode = None
         self.closed = False
 
-    def _build(self, cls: Any, task: Any, n: int, seed: int, threads: int, overrides: Any) -> Any:
-        import tomllib
+    def _build(self, seed: int) -> Any:
+        """The native env of this task, overrides and size, for `seed`."""
+        from stairdog import VecEnv
 
+        task, num_envs, threads, overrides = self._args
         with overridden(task, overrides) as path:
-            env = cls(str(path), n, seed=seed, threads=threads)
-        self._clip = tomllib.loads(env.config_toml)["action"]["clip"]
-        return env
+            return VecEnv(str(path), num_envs, seed=seed, threads=threads)
 
     @property
     def native(self) -> Any:
@@ -83,7 +82,7 @@ class StairdogVectorEnv(VectorEnv):
         if isinstance(seed, (list, tuple)):
             seed = seed[0]
         if seed is not None:
-            self._env = self._make(int(seed))
+            self._env = self._build(int(seed))
         return self._env.reset(), {}
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:

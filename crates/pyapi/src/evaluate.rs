@@ -2,21 +2,18 @@
 
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use stairdog_rl::cfg::{apply_overrides, parse_override};
+use stairdog_rl::cfg::parse_override;
 use stairdog_rl::eval::{self, ConfigChoice, EvalCfg, EvalError, Job, Runner, report};
-use stairdog_rl::obs::ObsLayout;
 use stairdog_terrain::TerrainKind;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
 fn eval_err(e: EvalError) -> PyErr {
-    match e {
-        EvalError::NoPolicy(_)
-        | EvalError::Policy(_)
-        | EvalError::Settings(_)
-        | EvalError::Config(_) => PyValueError::new_err(e.to_string()),
-        _ => PyRuntimeError::new_err(e.to_string()),
+    if e.is_setup() {
+        PyValueError::new_err(e.to_string())
+    } else {
+        PyRuntimeError::new_err(e.to_string())
     }
 }
 
@@ -79,21 +76,7 @@ pub fn evaluate(
         Some(p) => ConfigChoice::File(p),
         None => ConfigChoice::CardElse(PathBuf::from(fallback_config)),
     };
-    let mut loaded = eval::load_policy(&policy, &choice, runner.model()).map_err(eval_err)?;
-    if !sets.is_empty() {
-        loaded.env_cfg = apply_overrides(&loaded.env_cfg, &sets)
-            .map_err(|e| PyValueError::new_err(format!("sets: {e}")))?;
-        loaded
-            .policy
-            .card()
-            .check(
-                &policy,
-                &ObsLayout::default(),
-                &loaded.env_cfg,
-                runner.model(),
-            )
-            .map_err(|e| eval_err(e.into()))?;
-    }
+    let loaded = eval::load_policy(&policy, &choice, &sets, runner.model()).map_err(eval_err)?;
     let jobs: Vec<Job> = kinds
         .iter()
         .flat_map(|&kind| {

@@ -498,20 +498,20 @@ impl Env {
     fn write_final_obs(&mut self, sh: &Shared, dim: usize) {
         let mut buf = std::mem::take(&mut self.final_obs);
         buf.resize(dim, 0.0);
-        let inp = ObsInput {
-            state: self.world.state(),
-            terrain: &self.slot.terrain,
-            goal: self.goal,
-            last_action: &self.last_action,
-            default_q: &sh.default_q,
-        };
         // No noise: the draw would shift this env's random stream, and with it every later episode.
-        write_obs(&mut buf, &inp, &sh.cfg.obs, None);
+        self.observe(sh, &mut buf, false);
         self.final_obs = buf;
     }
 
     /// Write the observation of the current state into `obs`.
     pub fn write_obs(&mut self, sh: &Shared, obs: &mut [f32]) {
+        let noisy = sh.mode == Mode::Train && sh.cfg.obs.noise;
+        self.observe(sh, obs, noisy);
+    }
+
+    /// The observation of the current state, with the training noise drawn from this env's
+    /// random stream when `noisy`.
+    fn observe(&mut self, sh: &Shared, obs: &mut [f32], noisy: bool) {
         let inp = ObsInput {
             state: self.world.state(),
             terrain: &self.slot.terrain,
@@ -519,7 +519,6 @@ impl Env {
             last_action: &self.last_action,
             default_q: &sh.default_q,
         };
-        let noisy = sh.mode == Mode::Train && sh.cfg.obs.noise;
         let rng: Option<&mut dyn rand::RngCore> = if noisy { Some(&mut self.rng) } else { None };
         write_obs(obs, &inp, &sh.cfg.obs, rng);
     }

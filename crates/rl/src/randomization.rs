@@ -78,42 +78,37 @@ fn uniform(rng: &mut impl Rng, [lo, hi]: [f32; 2]) -> f32 {
 }
 
 impl RandomizationCfg {
-    /// Check every range; `decimation` bounds the delay, `base_mass_kg` (when known: the model's
-    /// base link) the mass that may be removed.
+    /// Check every range: each `[lo, hi]` finite and ordered, and its two ends valid physics
+    /// (the simulator's own bounds, [`PhysicsVariation::validate`]; `base_mass_kg`, the model's
+    /// base link when known, bounds the mass that may be removed); `decimation` bounds the delay.
     pub fn validate(&self, decimation: u32, base_mass_kg: Option<f32>) -> Result<(), ConfigError> {
         let bad = |key: &str, why: String| {
             Err(ConfigError::Invalid(format!("randomization.{key} {why}")))
         };
-        let range = |key: &str, [lo, hi]: [f32; 2], min: f32, min_open: bool| {
-            let ok_lo = if min_open { lo > min } else { lo >= min };
-            if !(lo.is_finite() && hi.is_finite() && ok_lo && lo <= hi) {
-                let rel = if min_open { ">" } else { ">=" };
-                return bad(
-                    key,
-                    format!("= [{lo}, {hi}] must be finite with {rel} {min} <= lo <= hi"),
-                );
+        for (key, [lo, hi]) in [
+            ("friction", self.friction),
+            ("motor_strength", self.motor_strength),
+            ("kp_scale", self.kp_scale),
+            ("kd_scale", self.kd_scale),
+            ("base_added_mass_kg", self.base_added_mass_kg),
+        ] {
+            if !(lo.is_finite() && hi.is_finite() && lo <= hi) {
+                return bad(key, format!("= [{lo}, {hi}] must be finite with lo <= hi"));
             }
-            Ok(())
-        };
-        range("friction", self.friction, 0.0, false)?;
-        range("motor_strength", self.motor_strength, 0.0, true)?;
-        range("kp_scale", self.kp_scale, 0.0, true)?;
-        range("kd_scale", self.kd_scale, 0.0, true)?;
-        range(
-            "base_added_mass_kg",
-            self.base_added_mass_kg,
-            base_mass_kg.map_or(f32::MIN, |m| -0.9 * m),
-            false,
-        )?;
+        }
         if let Some(v) = self
             .base_com_offset_m
             .iter()
-            .find(|v| !(v.is_finite() && (0.0..=0.5).contains(*v)))
+            .find(|v| !(v.is_finite() && **v >= 0.0))
         {
             return bad(
                 "base_com_offset_m",
-                format!("has {v}: each half-width must be in [0, 0.5] m"),
+                format!("has {v}: each half-width must be finite and >= 0"),
             );
+        }
+        for end in self.ends() {
+            end.validate(base_mass_kg)
+                .map_err(|e| ConfigError::Invalid(format!("randomization: {e}")))?;
         }
         let [d0, d1] = self.action_delay_physics_steps;
         if d0 > d1 || d1 > decimation {
@@ -135,6 +130,19 @@ impl RandomizationCfg {
             );
         }
         Ok(())
+    }
+
+    /// The two extreme draws: every range at its low end (the centre of mass at `-half-width`),
+    /// and at its high end. Each parameter is drawn on its own, so these bound every draw.
+    pub fn ends(&self) -> [PhysicsVariation; 2] {
+        [0, 1].map(|e| PhysicsVariation {
+            friction: Some(self.friction[e]),
+            kp_scale: self.kp_scale[e],
+            kd_scale: self.kd_scale[e],
+            motor_strength: self.motor_strength[e],
+            base_added_mass_kg: self.base_added_mass_kg[e],
+            base_com_offset_m: self.base_com_offset_m.map(|h| if e == 0 { -h } else { h }),
+        })
     }
 
     /// The parameters of one episode.

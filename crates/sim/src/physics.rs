@@ -437,27 +437,17 @@ fn mass_properties(link: &Link) -> MassProperties {
     )
 }
 
-/// `mass_properties(link)` with `added_kg` more mass (inertia scaled in proportion) and the centre
-/// of mass moved by `com_offset_m` (body frame). The identity (0, zero) gives exactly the same.
+/// `mass_properties(link)` with `added_kg` more mass (parry scales the inertia in proportion)
+/// and the centre of mass moved by `com_offset_m` (body frame); (0, zero) leaves it untouched.
 fn varied_mass_properties(link: &Link, added_kg: f32, com_offset_m: [f32; 3]) -> MassProperties {
-    if added_kg == 0.0 && com_offset_m == [0.0; 3] {
-        return mass_properties(link);
+    let mut p = mass_properties(link);
+    if added_kg != 0.0 {
+        p.set_mass(p.mass() + added_kg, true);
     }
-    let (principal, axes) = symmetric_eigen(&link.inertia_kg_m2);
-    let [x, y, z, w] = quat_from_matrix(&axes).map(|v| v as f32);
-    let mass = link.mass_kg as f32;
-    let scale = (mass + added_kg) / mass;
-    let com = link.com_m.map(|v| v as f32);
-    MassProperties::with_principal_inertia_frame(
-        Vector::new(
-            com[0] + com_offset_m[0],
-            com[1] + com_offset_m[1],
-            com[2] + com_offset_m[2],
-        ),
-        mass + added_kg,
-        Vector::from(principal.map(|v| v as f32 * scale)),
-        Rotation::from_xyzw(x, y, z, w),
-    )
+    if com_offset_m != [0.0; 3] {
+        p.local_com += Vector::from(com_offset_m);
+    }
+    p
 }
 
 /// A parry shape and its pose in the body frame. Parry cylinders and capsules run along their

@@ -42,8 +42,9 @@ impl Default for PhysicsVariation {
 }
 
 impl PhysicsVariation {
-    /// Check every value; `base_mass_kg` is the base link's own mass.
-    pub fn validate(&self, base_mass_kg: f32) -> Result<(), SimError> {
+    /// Check every value; `base_mass_kg` is the base link's own mass (without it, the added mass
+    /// is only checked to be finite).
+    pub fn validate(&self, base_mass_kg: Option<f32>) -> Result<(), SimError> {
         let bad = |what: &str, v: f32, why: &str| {
             Err(SimError::Config(format!("variation {what} = {v} {why}")))
         };
@@ -62,7 +63,7 @@ impl PhysicsVariation {
             }
         }
         let m = self.base_added_mass_kg;
-        if !(m.is_finite() && base_mass_kg + m >= 0.1 * base_mass_kg) {
+        if !(m.is_finite() && base_mass_kg.is_none_or(|b| b + m >= 0.1 * b)) {
             return bad(
                 "base_added_mass_kg",
                 m,

@@ -157,7 +157,7 @@ impl World {
     /// Physical parameters that differ from the config and model (domain randomization),
     /// from the next [`World::reset`] or [`World::set_terrain`] on.
     pub fn set_variation(&mut self, v: PhysicsVariation) -> Result<(), SimError> {
-        v.validate(self.model.links()[0].mass_kg as f32)?;
+        v.validate(Some(self.model.links()[0].mass_kg as f32))?;
         self.variation = v;
         Ok(())
     }

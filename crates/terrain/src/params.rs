@@ -111,7 +111,6 @@ impl StairParams {
     }
 }
 
-/// Resolve and validate the parameters of one terrain.
 /// The most steps (or pyramid rings, or spiral treads) a staircase may have: every one is a
 /// collider and a mesh piece, and a config value must not be able to ask for billions.
 pub const MAX_STEPS: usize = 200;
@@ -120,6 +119,7 @@ pub const MAX_STEPS: usize = 200;
 /// geometry's arithmetic leaves f32's useful range.
 pub const MAX_LENGTH_M: f32 = 100.0;
 
+/// Resolve and validate the parameters of one terrain.
 pub(crate) fn resolve(
     kind: TerrainKind,
     spec: LevelSpec,

@@ -9,12 +9,11 @@
 
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
-use stairdog_rl::cfg::{apply_overrides, parse_override, task_config};
+use stairdog_rl::cfg::{parse_override, task_config};
 use stairdog_rl::eval::{
     self, ConfigChoice, EvalCfg, EvalError, Job, LoadedPolicy, Progress, RunOutput, Runner,
     STAGE_LEVEL, report,
 };
-use stairdog_rl::obs::ObsLayout;
 use stairdog_terrain::TerrainKind;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -128,14 +127,7 @@ fn main() -> ExitCode {
         }
         Err(Failure::Eval(e)) => {
             eprintln!("eval: {e}");
-            let setup = matches!(
-                e,
-                EvalError::NoPolicy(_)
-                    | EvalError::Policy(_)
-                    | EvalError::Settings(_)
-                    | EvalError::Config(_)
-            );
-            ExitCode::from(if setup { 2 } else { 1 })
+            ExitCode::from(if e.is_setup() { 2 } else { 1 })
         }
     }
 }
@@ -208,15 +200,8 @@ fn run(cli: &Cli) -> Result<bool, Failure> {
     }
     let mut policies: Vec<LoadedPolicy> = Vec::new();
     for p in &paths {
-        let mut loaded = eval::load_policy(p, &choice, runner.model())?;
+        let mut loaded = eval::load_policy(p, &choice, &sets, runner.model())?;
         if !sets.is_empty() {
-            loaded.env_cfg = apply_overrides(&loaded.env_cfg, &sets)
-                .map_err(|e| Failure::Usage(format!("--set on {}: {e}", p.display())))?;
-            loaded
-                .policy
-                .card()
-                .check(p, &ObsLayout::default(), &loaded.env_cfg, runner.model())
-                .map_err(EvalError::from)?;
             loaded.config_origin += &format!(" with --set {}", cli.sets.join(" --set "));
         }
         policies.push(loaded);

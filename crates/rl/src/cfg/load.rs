@@ -92,31 +92,26 @@ fn apply_base(
     Ok(merged)
 }
 
-/// One `KEY=VALUE` override (`reward.weights.termination=-100`, `task.terrains=["spiral"]`): the
-/// dotted key and the value parsed as TOML, or as a bare string when it is not TOML.
-pub fn parse_override(item: &str) -> Result<(String, Value), ConfigError> {
+/// One `KEY=VALUE` override (`reward.weights.termination=-100`, `task.terrains=["spiral"]`) as
+/// the table it stands for: `KEY = VALUE` read as TOML (a dotted key is nested tables), or with
+/// the value as a bare string when it is not TOML (`runner.device=cuda`).
+pub fn parse_override(item: &str) -> Result<Table, ConfigError> {
     let bad = || {
         ConfigError::Invalid(format!(
             "--set {item:?}: expected KEY=VALUE with a dotted key, e.g. runner.num_envs=512"
         ))
     };
     let (key, value) = item.split_once('=').ok_or_else(bad)?;
-    let key = key.trim();
-    if key.is_empty() || key.split('.').any(str::is_empty) {
-        return Err(bad());
-    }
-    let value = value.trim();
-    let parsed = format!("v = {value}")
+    let (key, value) = (key.trim(), value.trim());
+    format!("{key} = {value}")
         .parse::<Table>()
-        .ok()
-        .and_then(|mut t| t.remove("v"))
-        .unwrap_or_else(|| Value::String(value.to_string()));
-    Ok((key.to_string(), parsed))
+        .or_else(|_| format!("{key} = {}", Value::String(value.into())).parse::<Table>())
+        .map_err(|_| bad())
 }
 
 /// `cfg` with the overrides applied, checked like a file: an unknown key or a bad value is an
 /// error naming it.
-pub fn apply_overrides(cfg: &EnvCfg, overrides: &[(String, Value)]) -> Result<EnvCfg, ConfigError> {
+pub fn apply_overrides(cfg: &EnvCfg, overrides: &[Table]) -> Result<EnvCfg, ConfigError> {
     if overrides.is_empty() {
         return Ok(cfg.clone());
     }
@@ -124,19 +119,8 @@ pub fn apply_overrides(cfg: &EnvCfg, overrides: &[(String, Value)]) -> Result<En
         .to_toml()
         .parse()
         .expect("a resolved config is valid TOML");
-    for (key, value) in overrides {
-        let mut over = Table::new();
-        let parts: Vec<&str> = key.split('.').collect();
-        let mut cur = &mut over;
-        for p in &parts[..parts.len() - 1] {
-            cur = cur
-                .entry(p.to_string())
-                .or_insert_with(|| Value::Table(Table::new()))
-                .as_table_mut()
-                .expect("just made a table");
-        }
-        cur.insert(parts[parts.len() - 1].to_string(), value.clone());
-        merge_into(&mut table, over);
+    for over in overrides {
+        merge_into(&mut table, over.clone());
     }
     from_table(table, "--set")
 }

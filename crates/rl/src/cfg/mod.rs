@@ -42,35 +42,23 @@ impl EnvCfg {
     /// Check every value and the cross-field consistency; called by the loaders, so that a bad
     /// value is an error naming its key at load time, never a panic in a worker later.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let bad =
-            |key: &str, v: f64, why: &str| Err(ConfigError::Invalid(format!("{key} = {v} {why}")));
-        let positive = |key: &str, v: f32| {
-            if v.is_finite() && v > 0.0 {
+        // `ok`, or an error naming `key`, its value and the rule it breaks.
+        let require = |ok: bool, key: &str, v: f32, why: &str| {
+            if ok {
                 Ok(())
             } else {
-                bad(key, v as f64, "must be a finite number > 0")
+                Err(ConfigError::Invalid(format!("{key} = {v} {why}")))
             }
         };
+        let positive =
+            |key: &str, v: f32| require(v.is_finite() && v > 0.0, key, v, "must be finite and > 0");
         let non_negative = |key: &str, v: f32| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                bad(key, v as f64, "must be a finite number >= 0")
-            }
+            require(v.is_finite() && v >= 0.0, key, v, "must be finite and >= 0")
         };
-        let finite = |key: &str, v: f32| {
-            if v.is_finite() {
-                Ok(())
-            } else {
-                bad(key, v as f64, "must be finite")
-            }
-        };
+        let finite = |key: &str, v: f32| require(v.is_finite(), key, v, "must be finite");
         let count = |key: &str, v: usize, max: usize| {
-            if (1..=max).contains(&v) {
-                Ok(())
-            } else {
-                bad(key, v as f64, &format!("must be in 1..={max}"))
-            }
+            let ok = (1..=max).contains(&v);
+            require(ok, key, v as f32, &format!("must be in 1..={max}"))
         };
         self.sim.validate().map_err(|e| match e {
             stairdog_sim::SimError::Config(m) => ConfigError::Invalid(format!("sim.{m}")),
@@ -81,13 +69,12 @@ impl EnvCfg {
             return Err(ConfigError::Invalid("task.terrains is empty".into()));
         }
         positive("task.episode_length_s", t.episode_length_s)?;
-        if t.episode_length_s / self.step_dt_s() > 1.0e7 {
-            return bad(
-                "task.episode_length_s",
-                t.episode_length_s as f64,
-                "is over 10^7 control steps",
-            );
-        }
+        require(
+            t.episode_length_s / self.step_dt_s() <= 1.0e7,
+            "task.episode_length_s",
+            t.episode_length_s,
+            "is over 10^7 control steps",
+        )?;
         positive("task.goal_pos_tolerance_m", t.goal_pos_tolerance_m)?;
         positive("task.goal_yaw_tolerance_rad", t.goal_yaw_tolerance_rad)?;
         positive("task.max_tilt_rad", t.max_tilt_rad)?;
@@ -140,9 +127,7 @@ impl EnvCfg {
             ("reward.soft_joint_pos_limit", r.soft_joint_pos_limit),
             ("reward.soft_joint_vel_limit", r.soft_joint_vel_limit),
         ] {
-            if !(v > 0.0 && v <= 1.0) {
-                return bad(k, v as f64, "must be in (0, 1]");
-            }
+            require(v > 0.0 && v <= 1.0, k, v, "must be in (0, 1]")?;
         }
         let bar = self.curriculum.demote_below_progress;
         if !(0.0..=1.0).contains(&bar) {

@@ -57,3 +57,17 @@ pub enum EvalError {
         message: String,
     },
 }
+
+impl EvalError {
+    /// A problem with what was asked (settings, policies, configs) rather than one met while
+    /// running: `eval` exits 2 for these, the binding raises ValueError.
+    pub fn is_setup(&self) -> bool {
+        matches!(
+            self,
+            EvalError::NoPolicy(_)
+                | EvalError::Policy(_)
+                | EvalError::Settings(_)
+                | EvalError::Config(_)
+        )
+    }
+}

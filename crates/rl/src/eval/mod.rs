@@ -9,7 +9,7 @@
 //! let eval = EvalCfg { episodes: 20, ..EvalCfg::default() };
 //! let runner = Runner::new(eval, "results/eval".into(), Arc::new(AtomicBool::new(false)))?;
 //! let choice = ConfigChoice::CardElse("configs/eval.toml".into());
-//! let p = load_policy("policies/stage2_straight.onnx".as_ref(), &choice, runner.model())?;
+//! let p = load_policy("policies/stage2_straight.onnx".as_ref(), &choice, &[], runner.model())?;
 //! let jobs = vec![Job { policy: 0, kind: TerrainKind::Straight, level: 3, stage: 2 }];
 //! let out = runner.run(&[p], &jobs, false, &mut |_| {})?;
 //! println!("{}", stairdog_rl::eval::report::metrics_markdown(&out.results));

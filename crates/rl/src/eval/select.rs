@@ -6,7 +6,7 @@
 //! a policy whose card carries none runs under the fallback file (`configs/eval.toml`).
 
 use super::error::EvalError;
-use crate::cfg::{EnvCfg, load_config};
+use crate::cfg::{EnvCfg, apply_overrides, load_config};
 use crate::obs::ObsLayout;
 use crate::policy::OnnxPolicy;
 use stairdog_sim::RobotModel;
@@ -96,10 +96,12 @@ pub enum ConfigChoice {
     File(PathBuf),
 }
 
-/// Load `path`, pick its env config and check that the policy fits it.
+/// Load `path`, pick its env config, apply `overrides` to it (`cfg::parse_override` tables;
+/// `eval --set`) and check that the policy fits the result.
 pub fn load_policy(
     path: &Path,
     config: &ConfigChoice,
+    overrides: &[toml::Table],
     model: &RobotModel,
 ) -> Result<LoadedPolicy, EvalError> {
     let policy = OnnxPolicy::load(path)?;
@@ -114,6 +116,8 @@ pub fn load_policy(
             None => (from_file(p)?, p.display().to_string()),
         },
     };
+    let env_cfg = apply_overrides(&env_cfg, overrides)
+        .map_err(|e| EvalError::Config(format!("overrides for {}: {e}", path.display())))?;
     policy
         .card()
         .check(path, &ObsLayout::default(), &env_cfg, model)?;

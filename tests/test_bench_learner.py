@@ -47,3 +47,17 @@ def test_bad_counts_are_refused():
         bench_learner.parse_args(["--iterations", "0"])
     with pytest.raises(SystemExit):
         bench_learner.parse_args(["--num-envs", "0"])
+
+
+def test_two_configs_run_each_variant_on_each_and_compare_with_the_first(capsys):
+    a, b = "policies/stage1_pyramid/cpu_stage1.toml", "configs/stage1_pyramid_b_10ms.toml"
+    args = ["--num-envs", "4", "--threads", "1", "--iterations", "1", "--warmup", "0", "--variants", "both"]
+    assert bench_learner.main([*args, "--config", a, "--config", b, "--json"]) == 0
+    runs = json.loads(capsys.readouterr().out)
+    assert [(r["variant"], r["config"]) for r in runs] == [("both", a), ("both", b)]
+    steps = {a: 24, b: 48}  # num_steps_per_env of each config
+    for r in runs:
+        assert r["env_steps_per_s"] == pytest.approx(steps[r["config"]] * 4 / (r["rollout_s"] + r["update_s"]))
+    assert bench_learner.main([*args, "--config", a, "--config", b]) == 0
+    table = capsys.readouterr().out
+    assert f"| both | {a} |" in table and f"| both | {b} |" in table

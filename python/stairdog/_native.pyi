@@ -18,7 +18,7 @@ from numpy.typing import NDArray
 __version__: str
 """Version of the Rust crates the extension was built from."""
 
-__all__ = ["VecEnv", "OnnxPolicy", "SimBatch", "evaluate", "__version__"]
+__all__ = ["VecEnv", "OnnxPolicy", "SimBatch", "Sim2SimCell", "write_sim2sim", "evaluate", "__version__"]
 
 def evaluate(
     policy: str | os.PathLike[str],
@@ -264,3 +264,110 @@ class SimBatch:
         """Whether each world has fallen as `bench sim` counts it (trunk or head touched the
         terrain in the last control step, or the base is down): bool [num_worlds].
         """
+
+def write_sim2sim(cells: list[Sim2SimCell], out: str | os.PathLike[str], meta: str) -> str:
+    """Write finished cells into `out` as `eval` writes its protocol: metrics.csv, episodes.csv
+    and metrics.json (`meta`, a JSON object describing the simulator, plus "cells"), each
+    atomically; returns the Markdown table. ValueError for an unfinished cell or bad meta.
+    """
+
+@final
+class Sim2SimCell:
+    """One (stair type, test level) of `eval`'s protocol for one ONNX policy whose physics the
+    caller runs in another simulator (`stairdog.sim2sim`): the same envs, terrains, starts,
+    goals, observation, end rules and metrics as `eval` for the seed. Each env runs a fixed share
+    of the episodes; after an episode ends, `state(i)` is the next one's spawn.
+
+    State dicts (`state`, `step`, `observe_state`) hold float32 arrays in the world frame:
+    base_pos 3, base_quat 4 (x, y, z, w), lin_vel_w 3 (of the base frame origin), ang_vel_w 3,
+    q 12, qd 12, foot_pos 12 (4 foot sphere centres, xyz); for `step` and `observe_state` also
+    tau 12, qdd 12, bool [4] feet, calves, thighs, hips, bools base, head, wall (contacts over the
+    control step), floats power_w, abs_power_w, tau_sq (means over the control step).
+    """
+
+    def __new__(
+        cls,
+        policy: str | os.PathLike[str],
+        terrain: str,
+        level: int,
+        episodes: int = 300,
+        seed: int = 0,
+        episode_s: float = 20.0,
+        config: str | os.PathLike[str] | None = None,
+        fallback_config: str = "configs/eval.toml",
+        sets: list[str] | None = None,
+    ) -> Sim2SimCell:
+        """The cell `terrain` x `level` (1-based) for the policy, `episodes` episodes for `seed`;
+        the env config is `eval`'s choice (the card's, else `fallback_config`; or `config`) with
+        `sets` ("KEY=VALUE") applied. ValueError for a bad policy, terrain, level or setting.
+        """
+    @property
+    def num_envs(self) -> int:
+        """Envs of the cell."""
+    @property
+    def obs_dim(self) -> int:
+        """Length of one observation (521)."""
+    @property
+    def obs_layout(self) -> list[tuple[str, int, int]]:
+        """(segment name, offset, size) of each observation segment, as `VecEnv.obs_layout`."""
+    @property
+    def riser_m(self) -> float:
+        """Riser height of the level, m."""
+    @property
+    def step_dt(self) -> float:
+        """Control step, s."""
+    @property
+    def friction(self) -> float:
+        """Friction coefficient of the policy's physics."""
+    @property
+    def gravity_m_s2(self) -> float:
+        """Gravity, m/s^2."""
+    @property
+    def urdf_text(self) -> str:
+        """The robot's URDF text (what the Rapier model was built from)."""
+    @property
+    def joint_names(self) -> list[str]:
+        """The 12 joint names, in action and observation order."""
+    @property
+    def link_groups(self) -> list[tuple[str, str, int]]:
+        """(URDF link, contact group, leg or -1) of every link with a collision shape; groups
+        base, head, hip, thigh, calf, foot."""
+    def remaining(self, i: int) -> int:
+        """Episodes env `i` still has to run (0: done). IndexError for a bad env."""
+    def episode_index(self, i: int) -> int:
+        """Episode number (in the cell) of env `i`'s current episode."""
+    def terrain_id(self, i: int) -> int:
+        """An id of env `i`'s current terrain: equal ids, the same colliders."""
+    def terrain_pieces(self, i: int) -> list[dict[str, Any]]:
+        """Env `i`'s terrain colliders: dicts with "shape" ("box" with "half_extents", or "hull"
+        with "points"), "pos", "quat" (x, y, z, w) and "wall"."""
+    def height_at(self, i: int, x: float, y: float) -> float:
+        """Terrain height under (x, y) on env `i`'s terrain, m."""
+    def state(self, i: int) -> dict[str, NDArray[np.float32]]:
+        """Env `i`'s current state (after a reset: the episode's spawn)."""
+    def goal(self, i: int) -> tuple[float, float, float]:
+        """Env `i`'s goal (x, y, yaw)."""
+    def observe(self, i: int) -> NDArray[np.float32]:
+        """Observation float32 [obs_dim] of env `i`'s current state (noise-free)."""
+    def observe_state(self, i: int, state: dict[str, Any]) -> NDArray[np.float32]:
+        """The observation a state dict gives on env `i`'s terrain and goal (env `i` unchanged)."""
+    def targets(self, action: NDArray[np.float32]) -> NDArray[np.float32]:
+        """Joint targets float32 [12], rad, that an action float32 [12] sets."""
+    def torques(
+        self, targets: NDArray[np.float32], q: NDArray[np.float32], qd: NDArray[np.float32]
+    ) -> NDArray[np.float32]:
+        """PD torques float32 [12], N m: the policy's Kp/Kd clipped by the DC-motor torque-speed
+        curve (the Rapier world's explicit law)."""
+    def step(
+        self, i: int, action: NDArray[np.float32], state: dict[str, Any]
+    ) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any] | None]:
+        """One control step of env `i`: `state` is the robot after `action` acted for a control
+        step. Returns (next observation, reward, terminated, truncated, episode): episode is a
+        dict (reason, success, duration_s, pos_error_m, heading_error_rad, mean_power_w) when a
+        counted episode ended, else None. KeyError or ValueError for a bad state dict,
+        ValueError for a non-finite action or an env with no episode left.
+        """
+    def is_done(self) -> bool:
+        """Whether every env has run its share."""
+    def finish(self) -> str:
+        """End the cell: its result as JSON (a `metrics.json` cell). Error if episodes are missing."""

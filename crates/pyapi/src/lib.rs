@@ -11,6 +11,8 @@ mod sim_bench;
 
 mod evaluate;
 
+mod sim2sim;
+
 /// (env indices, their last observations) of `VecEnv.final_observations`.
 type FinalObs<'py> = (Bound<'py, PyArray1<i64>>, Bound<'py, PyArray2<f32>>);
 
@@ -34,7 +36,7 @@ fn leading_dim(obj: &Bound<'_, PyAny>) -> usize {
 
 /// Check that `obj` is a C-contiguous numpy array of `T` with `shape`; a ValueError names what
 /// was expected otherwise.
-fn typed<'py, T: numpy::Element>(
+pub(crate) fn typed<'py, T: numpy::Element>(
     obj: &Bound<'py, PyAny>,
     name: &str,
     dtype: &str,
@@ -384,6 +386,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<VecEnv>()?;
     m.add_class::<OnnxPolicy>()?;
     m.add_class::<sim_bench::SimBatch>()?;
+    m.add_class::<sim2sim::Sim2SimCell>()?;
+    m.add_function(wrap_pyfunction!(sim2sim::write_sim2sim, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

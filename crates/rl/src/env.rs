@@ -181,6 +181,9 @@ pub struct Env {
     /// Control steps between pushes (0: none), and since the last one.
     push_every: u32,
     since_push: u32,
+    /// The state of the last step when it was simulated elsewhere ([`Env::step_external`]);
+    /// `None` while the Rapier world is the physics (cleared by every reset).
+    external: Option<Box<RobotState>>,
 }
 
 impl Env {
@@ -235,6 +238,7 @@ impl Env {
                 0
             },
             since_push: 0,
+            external: None,
         };
         env.reset_episode(sh);
         env
@@ -270,9 +274,10 @@ impl Env {
         &self.world
     }
 
-    /// Robot state after the last step.
+    /// Robot state after the last step: the Rapier world's, or the one given to
+    /// [`Env::step_external`] (after a reset: the spawn state, in both cases the world's).
     pub fn state(&self) -> &RobotState {
-        self.world.state()
+        self.external.as_deref().unwrap_or(self.world.state())
     }
 
     /// Per-term weighted rewards of the last step (order of `Shared::rewards.names()`).
@@ -327,6 +332,7 @@ impl Env {
             .fold(f32::INFINITY, f32::min);
         rs.base_pos[2] += sh.cfg.task.spawn_clearance_m - gap;
         self.world.reset(&rs);
+        self.external = None;
         // The approach terms difference these distances: start from the spawn actually used.
         let (d_goal, d_path, _) = self.goal_distances(rs.base_pos[0], rs.base_pos[1]);
         (self.prev_d_goal, self.prev_d_path) = (d_goal, d_path);
@@ -347,13 +353,7 @@ impl Env {
     /// episode ended, and write the next observation into `obs`.
     pub fn step(&mut self, sh: &Shared, action: &[f32], obs: &mut [f32]) -> StepOut {
         self.finished = None;
-        let cfg = &sh.cfg;
-        let mut a = [0.0f32; 12];
-        let mut target = [0.0f32; 12];
-        for j in 0..12 {
-            a[j] = action[j].clamp(-cfg.action.clip, cfg.action.clip);
-            target[j] = sh.default_q[j] + cfg.action.scale * a[j];
-        }
+        let (a, target) = joint_targets(sh, action);
         self.world.set_joint_targets(&target);
         if self.push_every > 0 {
             self.since_push += 1;
@@ -368,19 +368,59 @@ impl Env {
         self.times.physics_ns += clock.lap();
         self.times.steps += 1;
         if status == StepStatus::NonFinite {
-            self.non_finite_resets += 1;
-            self.finish(sh, EndReason::NonFinite, 0.0, 0.0);
-            self.final_obs.clear();
-            self.final_obs.resize(obs.len(), 0.0);
-            self.reset_episode(sh);
-            self.write_obs(sh, obs);
-            return StepOut {
-                reward: 0.0,
-                terminated: false,
-                truncated: true,
-            };
+            return self.non_finite_reset(sh, obs);
         }
-        let s = self.world.state();
+        self.conclude_step(sh, a, obs, clock)
+    }
+
+    /// [`Env::step`] with the physics done elsewhere (sim-to-sim): `state` is the robot after
+    /// `action` was applied for one control step (through [`joint_targets`]) by another
+    /// simulator, from this env's state before the step. Everything after the physics (task
+    /// quantities, reward, end rules, statistics, reset, observation) is `step`'s own code. A
+    /// state with `non_finite` set, or any non-finite value, ends the episode as
+    /// [`EndReason::NonFinite`]. Domain randomization is not applied (the caller's physics is
+    /// its own).
+    pub fn step_external(
+        &mut self,
+        sh: &Shared,
+        action: &[f32],
+        state: RobotState,
+        obs: &mut [f32],
+    ) -> StepOut {
+        self.finished = None;
+        let (a, _) = joint_targets(sh, action);
+        let clock = Lap::start(sh.profile);
+        self.times.steps += 1;
+        if state.non_finite || !state_is_finite(&state) {
+            return self.non_finite_reset(sh, obs);
+        }
+        self.external = Some(Box::new(state));
+        self.conclude_step(sh, a, obs, clock)
+    }
+
+    /// A non-finite world: end the episode (not counted), reset, observe.
+    fn non_finite_reset(&mut self, sh: &Shared, obs: &mut [f32]) -> StepOut {
+        self.non_finite_resets += 1;
+        self.finish(sh, EndReason::NonFinite, 0.0, 0.0);
+        self.final_obs.clear();
+        self.final_obs.resize(obs.len(), 0.0);
+        self.reset_episode(sh);
+        self.write_obs(sh, obs);
+        StepOut {
+            reward: 0.0,
+            terminated: false,
+            truncated: true,
+        }
+    }
+
+    /// The part of a step after the physics, on [`Env::state`]: `a` is the clipped action.
+    fn conclude_step(&mut self, sh: &Shared, a: [f32; 12], obs: &mut [f32], mut clock: Lap) -> StepOut {
+        let cfg = &sh.cfg;
+        // Field by field (not `self.state()`), so that the other fields stay mutable below.
+        let s: &RobotState = match &self.external {
+            Some(b) => b,
+            None => self.world.state(),
+        };
         let [bx, by, _] = s.base_pos;
         let yaw = yaw_of(s.base_quat);
         let (d_goal, d_path, proj) = self.goal_distances(bx, by);
@@ -460,7 +500,7 @@ impl Env {
             reason,
             kind_index: self.kind_index,
             level: self.level,
-            end_z: self.world.state().base_pos[2],
+            end_z: self.state().base_pos[2],
             pos_error_m,
             heading_error_rad,
         };
@@ -503,6 +543,19 @@ impl Env {
         self.final_obs = buf;
     }
 
+    /// The noise-free observation `state` would give on this env's terrain, goal and last
+    /// action (checking another simulator's state against this env's; nothing changes).
+    pub fn observation_of(&self, sh: &Shared, state: &RobotState, obs: &mut [f32]) {
+        let inp = ObsInput {
+            state,
+            terrain: &self.slot.terrain,
+            goal: self.goal,
+            last_action: &self.last_action,
+            default_q: &sh.default_q,
+        };
+        write_obs(obs, &inp, &sh.cfg.obs, None);
+    }
+
     /// Write the observation of the current state into `obs`.
     pub fn write_obs(&mut self, sh: &Shared, obs: &mut [f32]) {
         let noisy = sh.mode == Mode::Train && sh.cfg.obs.noise;
@@ -513,7 +566,10 @@ impl Env {
     /// random stream when `noisy`.
     fn observe(&mut self, sh: &Shared, obs: &mut [f32], noisy: bool) {
         let inp = ObsInput {
-            state: self.world.state(),
+            state: match &self.external {
+                Some(b) => b,
+                None => self.world.state(),
+            },
             terrain: &self.slot.terrain,
             goal: self.goal,
             last_action: &self.last_action,
@@ -522,4 +578,37 @@ impl Env {
         let rng: Option<&mut dyn rand::RngCore> = if noisy { Some(&mut self.rng) } else { None };
         write_obs(obs, &inp, &sh.cfg.obs, rng);
     }
+}
+
+/// The clipped action and the joint targets it sets (`default_q + action.scale * clipped`), rad:
+/// what [`Env::step`] gives the world and another simulator must track for [`Env::step_external`].
+pub fn joint_targets(sh: &Shared, action: &[f32]) -> ([f32; 12], [f32; 12]) {
+    let cfg = &sh.cfg;
+    let mut a = [0.0f32; 12];
+    let mut target = [0.0f32; 12];
+    for j in 0..12 {
+        a[j] = action[j].clamp(-cfg.action.clip, cfg.action.clip);
+        target[j] = sh.default_q[j] + cfg.action.scale * a[j];
+    }
+    (a, target)
+}
+
+/// Whether every number of `s` that the step reads is finite.
+fn state_is_finite(s: &RobotState) -> bool {
+    let f = |v: &[f32]| v.iter().all(|x| x.is_finite());
+    f(&s.base_pos)
+        && f(&s.base_quat)
+        && f(&s.lin_vel_w)
+        && f(&s.ang_vel_w)
+        && f(&s.lin_vel_b)
+        && f(&s.ang_vel_b)
+        && f(&s.gravity_b)
+        && f(&s.q)
+        && f(&s.qd)
+        && f(&s.qdd)
+        && f(&s.tau)
+        && s.foot_pos.iter().all(|p| f(p))
+        && s.abs_power_w.is_finite()
+        && s.power_w.is_finite()
+        && s.tau_sq.is_finite()
 }

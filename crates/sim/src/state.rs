@@ -1,5 +1,6 @@
 //! What a world reports after each step, and what a reset takes.
 
+use rapier3d::math::{Rotation, Vector};
 use serde::{Deserialize, Serialize};
 
 use crate::model::{LinkGroup, NUM_JOINTS, RobotModel};
@@ -126,6 +127,18 @@ pub struct ResetState {
     pub q: [f32; NUM_JOINTS],
     /// Joint velocities, rad/s.
     pub qd: [f32; NUM_JOINTS],
+}
+
+impl RobotState {
+    /// Fill `lin_vel_b`, `ang_vel_b` and `gravity_b` from `base_quat`, `lin_vel_w` and
+    /// `ang_vel_w`, with the arithmetic the world uses for its own state (so a state built by
+    /// another simulator reads as the world's would).
+    pub fn derive_base_frame(&mut self) {
+        let to_body = Rotation::from_array(self.base_quat).conjugate();
+        self.lin_vel_b = (to_body * Vector::from(self.lin_vel_w)).into();
+        self.ang_vel_b = (to_body * Vector::from(self.ang_vel_w)).into();
+        self.gravity_b = (to_body * -Vector::Z).into();
+    }
 }
 
 impl ResetState {

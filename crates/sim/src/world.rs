@@ -437,15 +437,12 @@ impl World {
     fn refresh_kinematics(&mut self) {
         let base = self.physics.base_pose();
         let (lin, ang) = self.physics.base_velocity();
-        let to_body = base.rotation.conjugate();
         let st = &mut self.state;
         st.base_pos = base.translation.into();
         st.base_quat = base.rotation.to_array();
         st.lin_vel_w = lin.into();
         st.ang_vel_w = ang.into();
-        st.lin_vel_b = (to_body * lin).into();
-        st.ang_vel_b = (to_body * ang).into();
-        st.gravity_b = (to_body * -Vector::Z).into();
+        st.derive_base_frame();
         for (leg, foot) in self.model.feet().iter().enumerate() {
             st.foot_pos[leg] = self
                 .physics

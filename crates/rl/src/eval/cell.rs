@@ -82,6 +82,63 @@ pub struct CellCtx<'a> {
     pub stop: &'a AtomicBool,
 }
 
+/// The envs of one cell as the protocol sets them up: one terrain bank for (kind, level) from
+/// the cell's seed, `eval.num_envs()` envs seeded from it, and each env's share of the episodes.
+pub(crate) struct CellSetup {
+    pub sh: Shared,
+    pub envs: Vec<Env>,
+    /// Episodes run by each env.
+    pub share: Vec<usize>,
+    /// Episode number of each env's first episode.
+    pub offset: Vec<usize>,
+    /// Riser height of the level, m.
+    pub riser_m: f32,
+}
+
+impl CellSetup {
+    pub fn new(
+        env_cfg: &EnvCfg,
+        model: &Arc<RobotModel>,
+        eval: &EvalCfg,
+        kind: TerrainKind,
+        level: usize,
+        pool: &rayon::ThreadPool,
+    ) -> Result<CellSetup, EvalError> {
+        let seed = cell_seed(eval.seed, kind, level);
+        let spec = LevelSpec::Test { level: level - 1 };
+        let mut env_cfg = env_cfg.clone();
+        if let Some(s) = eval.episode_length_s {
+            env_cfg.task.episode_length_s = s;
+        }
+        let bank = TerrainBank::single(&env_cfg, kind, spec, eval.variants, seed)?;
+        let riser_m = bank.get(0, 0, 0).terrain.params.riser_m;
+        let sh = Shared::new(env_cfg, model.clone(), bank, Mode::Eval)?;
+        let n = eval.num_envs();
+        let share = shares(eval.episodes, n);
+        let offset: Vec<usize> = share
+            .iter()
+            .scan(0, |acc, s| {
+                let o = *acc;
+                *acc += s;
+                Some(o)
+            })
+            .collect();
+        let envs: Vec<Env> = pool.install(|| {
+            (0..n)
+                .into_par_iter()
+                .map(|i| Env::new(&sh, 0, env_seed(seed, i)))
+                .collect()
+        });
+        Ok(CellSetup {
+            sh,
+            envs,
+            share,
+            offset,
+            riser_m,
+        })
+    }
+}
+
 /// Index marking an env that is not in this step's batch.
 const NOT_ACTIVE: usize = usize::MAX;
 
@@ -98,32 +155,15 @@ impl CellCtx<'_> {
     ) -> Result<CellOutcome, EvalError> {
         let started = Instant::now();
         let (eval, pool) = (self.eval, self.pool);
-        let seed = cell_seed(eval.seed, kind, level);
-        let spec = LevelSpec::Test { level: level - 1 };
-        let mut env_cfg = self.env_cfg.clone();
-        if let Some(s) = eval.episode_length_s {
-            env_cfg.task.episode_length_s = s;
-        }
-        let bank = TerrainBank::single(&env_cfg, kind, spec, eval.variants, seed)?;
-        let riser_m = bank.get(0, 0, 0).terrain.params.riser_m;
-        let sh = Shared::new(env_cfg, self.model.clone(), bank, Mode::Eval)?;
-        let n = eval.num_envs();
-        let share = shares(eval.episodes, n);
-        let offset: Vec<usize> = share
-            .iter()
-            .scan(0, |acc, s| {
-                let o = *acc;
-                *acc += s;
-                Some(o)
-            })
-            .collect();
+        let CellSetup {
+            sh,
+            mut envs,
+            share,
+            offset,
+            riser_m,
+        } = CellSetup::new(self.env_cfg, self.model, eval, kind, level, pool)?;
+        let n = envs.len();
         let d = self.policy.obs_dim();
-        let mut envs: Vec<Env> = pool.install(|| {
-            (0..n)
-                .into_par_iter()
-                .map(|i| Env::new(&sh, 0, env_seed(seed, i)))
-                .collect()
-        });
         let mut obs = vec![0.0f32; n * d];
         pool.install(|| {
             envs.par_iter_mut()

@@ -19,6 +19,7 @@
 mod cell;
 mod cfg;
 mod error;
+mod external;
 pub mod report;
 mod select;
 mod stages;
@@ -26,6 +27,7 @@ mod stages;
 pub use cell::{CellCtx, CellOutcome, CellResult};
 pub use cfg::{EVAL_TERRAINS, EvalCfg, NUM_TEST_LEVELS, cell_seed, shares};
 pub use error::EvalError;
+pub use external::ExternalCell;
 pub use select::{
     Assignment, ConfigChoice, HOW_TO_EXPORT, LoadedPolicy, STAGE1_FILE, assign_from_dir,
     load_policy, stage2_file,

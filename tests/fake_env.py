@@ -12,18 +12,10 @@ import tomllib
 from pathlib import Path
 
 import numpy as np
+from stairdog._native import NUM_JOINTS, OBS_LAYOUT
 
-LAYOUT = [
-    ("base_lin_vel", 3),
-    ("base_ang_vel", 3),
-    ("projected_gravity", 3),
-    ("joint_pos", 12),
-    ("joint_vel", 12),
-    ("last_action", 12),
-    ("goal", 3),
-    ("foot_heights", 32),
-    ("height_grid", 441),
-]
+LAYOUT = [(name, size) for name, _offset, size in OBS_LAYOUT]
+"""The observation segments, as the Rust crates declare them."""
 JOINTS = [f"{leg}_{part}_joint" for leg in ("FL", "FR", "RL", "RR") for part in ("hip", "thigh", "calf")]
 NUM_LEVELS = 10
 
@@ -56,8 +48,8 @@ class FakeVecEnv:
             self.obs_layout.append((name, offset, size))
             offset += size
         self.obs_dim = offset
-        self.action_dim = 12
-        self.proprio_dim = 80
+        self.action_dim = NUM_JOINTS
+        self.proprio_dim = dict((n, o) for n, o, _ in OBS_LAYOUT)["height_grid"]
         self.height_map_shape = (1, 21, 21)
         self.step_dt = 0.02
         self.max_episode_length = self.default_max_episode_length

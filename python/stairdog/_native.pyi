@@ -18,7 +18,25 @@ from numpy.typing import NDArray
 __version__: str
 """Version of the Rust crates the extension was built from."""
 
-__all__ = ["VecEnv", "OnnxPolicy", "SimBatch", "Sim2SimCell", "write_sim2sim", "evaluate", "__version__"]
+OBS_LAYOUT: list[tuple[str, int, int]]
+"""(segment name, offset, size) of the observation, the one declaration the Rust builder, the
+policy card check and `VecEnv.obs_layout` read (`obs::layout::SEGMENTS`)."""
+
+NUM_JOINTS: int
+"""Joints of the robot, the length of an action (12)."""
+
+__all__ = ["VecEnv", "OnnxPolicy", "SimBatch", "Sim2SimCell", "write_sim2sim", "evaluate", "config_document", "config_layers", "__version__", "OBS_LAYOUT", "NUM_JOINTS"]
+
+def config_document(path: str | os.PathLike[str]) -> str:
+    """The whole document of a config file as TOML text: its `base` chain resolved and
+    deep-merged by the Rust loader (the file over its base), `base` removed, learner tables
+    included. ValueError naming the file for an unreadable file, invalid TOML or a `base` cycle.
+    """
+
+def config_layers(path: str | os.PathLike[str]) -> list[tuple[str, str]]:
+    """The files of a config's `base` chain, base-most first: (path, that file's own tables as
+    TOML text, `base` removed). ValueError as for `config_document`.
+    """
 
 def evaluate(
     policy: str | os.PathLike[str],

@@ -1,10 +1,12 @@
 """The learner's part of a config file: the `[ppo]` and `[runner]` tables.
 
 One TOML file configures a whole run. The Rust environment reads every table except `[ppo]` and
-`[runner]` (it accepts and ignores exactly those two); this module reads only those two and leaves
-the rest to Rust. A file may start with `base = "other.toml"` (relative to the file naming it):
-the base is loaded first and the file's tables are deep-merged over it, as the Rust side does for
-the env part. Unknown keys and wrongly typed values are errors naming the file and the key.
+`[runner]` (it accepts and ignores exactly those two); this module types only those two. A file
+may start with `base = "other.toml"` (relative to the file naming it): the Rust loader resolves
+the chain, checks it for cycles and deep-merges it (`stairdog._native.config_document`), so a
+file means the same thing to both sides; this module checks each file's learner tables on their
+own first (`config_layers`), so that an unknown key or a wrongly typed value is an error naming
+the file that holds it and the key.
 """
 
 from __future__ import annotations
@@ -141,59 +143,28 @@ _CLASSES: dict[str, type] = {"ppo": PpoCfg, "runner": RunnerCfg}
 
 
 def load_config(path: str | Path) -> TrainConfig:
-    """Read `[ppo]` and `[runner]` from `path`, resolving `base` inheritance; validate every key."""
+    """Read `[ppo]` and `[runner]` from `path`, its `base` chain resolved by the Rust loader;
+    validate every key of every file of the chain."""
+    from stairdog import _native
+
     path = Path(path)
-    tables = _resolve(path, [])
-    ppo = _build(PpoCfg, tables["ppo"], str(path), "ppo")
-    runner = _build(RunnerCfg, tables["runner"], str(path), "runner")
-    return TrainConfig(path=path, ppo=ppo, runner=runner)
-
-
-def _read_toml(path: Path) -> dict[str, Any]:
     try:
-        with open(path, "rb") as f:
-            return tomllib.load(f)
-    except FileNotFoundError:
-        raise ConfigError(f"config file not found: {path}") from None
-    except tomllib.TOMLDecodeError as e:
-        raise ConfigError(f"{path}: invalid TOML: {e}") from None
-
-
-def _resolve(path: Path, stack: list[Path]) -> dict[str, dict[str, Any]]:
-    """The learner tables of `path` merged over those of its base chain; each file validated alone."""
-    real = path.resolve()
-    if real in stack:
-        chain = " -> ".join(str(p) for p in [*stack, real])
-        raise ConfigError(f"config base cycle: {chain}")
-    data = _read_toml(path)
-    own: dict[str, dict[str, Any]] = {}
-    for name in LEARNER_TABLES:
-        table = data.get(name, {})
-        if not isinstance(table, dict):
-            raise ConfigError(f"{path}: '{name}' must be a table")
-        # Validate per file so the error names the file that holds the bad key.
-        _build(_CLASSES[name], table, str(path), name)
-        own[name] = table
-    base = data.get("base")
-    if base is None:
-        return own
-    if not isinstance(base, str):
-        raise ConfigError(f"{path}: 'base' must be a string (a path relative to this file)")
-    merged = _resolve(path.parent / base, [*stack, real])
-    for name in LEARNER_TABLES:
-        merged[name] = deep_merge(merged[name], own[name])
-    return merged
-
-
-def deep_merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
-    """`over` merged onto a copy of `base`: sub-tables merge key by key, other values replace."""
-    out = dict(base)
-    for key, value in over.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = deep_merge(out[key], value)
-        else:
-            out[key] = value
-    return out
+        layers = _native.config_layers(str(path))
+        document = _native.config_document(str(path))
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
+    for file, text in layers:
+        data = tomllib.loads(text)
+        for name in LEARNER_TABLES:
+            table = data.get(name, {})
+            if not isinstance(table, dict):
+                raise ConfigError(f"{file}: '{name}' must be a table")
+            # Per file, so the error names the file that holds the bad key.
+            _build(_CLASSES[name], table, file, name)
+    merged = tomllib.loads(document)
+    ppo = _build(PpoCfg, merged.get("ppo", {}), str(path), "ppo")
+    runner = _build(RunnerCfg, merged.get("runner", {}), str(path), "runner")
+    return TrainConfig(path=path, ppo=ppo, runner=runner)
 
 
 def _build(cls: type, table: dict[str, Any], origin: str, name: str) -> Any:

@@ -6,6 +6,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use stairdog_rl::{EnvError, StepInfo};
+use stairdog_sim::NUM_JOINTS;
 
 mod sim_bench;
 
@@ -119,7 +120,7 @@ impl VecEnv {
     }
     #[getter]
     fn action_dim(&self) -> usize {
-        12
+        NUM_JOINTS
     }
     #[getter]
     fn num_threads(&self) -> usize {
@@ -136,12 +137,7 @@ impl VecEnv {
     }
     #[getter]
     fn obs_layout(&self) -> Vec<(&'static str, usize, usize)> {
-        self.inner
-            .layout()
-            .segments()
-            .iter()
-            .map(|s| (s.name, s.offset, s.size))
-            .collect()
+        obs_layout()
     }
     #[getter]
     fn step_dt(&self) -> f32 {
@@ -271,7 +267,7 @@ impl VecEnv {
         truncated: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let n = self.inner.num_envs();
-        let a = typed::<f32>(actions, "actions", "float32", &[n, 12])?;
+        let a = typed::<f32>(actions, "actions", "float32", &[n, NUM_JOINTS])?;
         let o = typed::<f32>(obs, "obs", "float32", &[n, self.inner.obs_dim()])?;
         let r = typed::<f32>(rewards, "rewards", "float32", &[n])?;
         let te = typed::<bool>(terminated, "terminated", "bool", &[n])?;
@@ -380,6 +376,42 @@ impl OnnxPolicy {
     }
 }
 
+fn config_err(e: stairdog_rl::ConfigError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+fn table_text(t: &toml::Table) -> PyResult<String> {
+    toml::to_string(t).map_err(|e| PyRuntimeError::new_err(format!("config to TOML: {e}")))
+}
+
+/// The whole document of a config file as TOML text: its `base` chain resolved and deep-merged
+/// by the Rust loader, `base` removed, learner tables included. ValueError naming the file for
+/// an unreadable file, invalid TOML or a `base` cycle.
+#[pyfunction]
+fn config_document(path: std::path::PathBuf) -> PyResult<String> {
+    table_text(&stairdog_rl::cfg::config_document(&path).map_err(config_err)?)
+}
+
+/// The files of a config's `base` chain, base-most first: (path, that file's own tables as TOML
+/// text, `base` removed). ValueError as for `config_document`.
+#[pyfunction]
+fn config_layers(path: std::path::PathBuf) -> PyResult<Vec<(String, String)>> {
+    stairdog_rl::cfg::config_layers(&path)
+        .map_err(config_err)?
+        .iter()
+        .map(|(p, t)| Ok((p.display().to_string(), table_text(t)?)))
+        .collect()
+}
+
+/// (segment name, offset, size) of the declared observation layout (`obs::layout::SEGMENTS`).
+fn obs_layout() -> Vec<(&'static str, usize, usize)> {
+    stairdog_rl::obs::ObsLayout::default()
+        .segments()
+        .iter()
+        .map(|s| (s.name, s.offset, s.size))
+        .collect()
+}
+
 /// The compiled core of stairdog.
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -389,6 +421,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim2sim::Sim2SimCell>()?;
     m.add_function(wrap_pyfunction!(sim2sim::write_sim2sim, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(config_document, m)?)?;
+    m.add_function(wrap_pyfunction!(config_layers, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("OBS_LAYOUT", obs_layout())?;
+    m.add("NUM_JOINTS", NUM_JOINTS)?;
     Ok(())
 }

@@ -201,11 +201,7 @@ impl Sim2SimCell {
     /// (segment name, offset, size) of each observation segment, as `VecEnv.obs_layout`.
     #[getter]
     fn obs_layout(&self) -> Vec<(&'static str, usize, usize)> {
-        stairdog_rl::obs::ObsLayout::default()
-            .segments()
-            .iter()
-            .map(|s| (s.name, s.offset, s.size))
-            .collect()
+        crate::obs_layout()
     }
     /// Riser height of the level, m.
     #[getter]

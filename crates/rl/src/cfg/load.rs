@@ -50,7 +50,38 @@ fn parse(text: &str, label: &str) -> Result<Table, ConfigError> {
     })
 }
 
+/// The files of a config's `base` chain, the base-most first, each with its own tables (its
+/// `base` key removed): what [`config_document`] merges. Cycles and unreadable files are errors
+/// naming the file.
+pub fn config_layers(path: impl AsRef<Path>) -> Result<Vec<(PathBuf, Table)>, ConfigError> {
+    let mut out = Vec::new();
+    collect_layers(path.as_ref(), &mut Vec::new(), &mut out)?;
+    Ok(out)
+}
+
+/// The whole document of a config file, learner tables included: its `base` chain deep-merged
+/// ([`merge_into`], the file over its base), `base` removed. Python's learner reads its
+/// `[ppo]` and `[runner]` tables from this (through the binding).
+pub fn config_document(path: impl AsRef<Path>) -> Result<Table, ConfigError> {
+    resolve_table(path.as_ref(), &mut Vec::new())
+}
+
 fn resolve_table(path: &Path, stack: &mut Vec<PathBuf>) -> Result<Table, ConfigError> {
+    let mut layers = Vec::new();
+    collect_layers(path, stack, &mut layers)?;
+    let mut merged = Table::new();
+    for (_, t) in layers {
+        merge_into(&mut merged, t);
+    }
+    Ok(merged)
+}
+
+/// Push the layers of `path`'s chain onto `out`, base-most first.
+fn collect_layers(
+    path: &Path,
+    stack: &mut Vec<PathBuf>,
+    out: &mut Vec<(PathBuf, Table)>,
+) -> Result<(), ConfigError> {
     let label = path.display().to_string();
     let canon = path.canonicalize().map_err(|e| ConfigError::Io {
         path: label.clone(),
@@ -63,12 +94,29 @@ fn resolve_table(path: &Path, stack: &mut Vec<PathBuf>) -> Result<Table, ConfigE
         path: label.clone(),
         source: e,
     })?;
-    let table = parse(&text, &label)?;
-    stack.push(canon);
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let out = apply_base(table, dir, &label, stack);
-    stack.pop();
-    out
+    let mut table = parse(&text, &label)?;
+    if let Some(base) = take_base(&mut table, &label)? {
+        stack.push(canon);
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let r = collect_layers(&dir.join(base), stack, out);
+        stack.pop();
+        r?;
+    }
+    out.push((path.to_path_buf(), table));
+    Ok(())
+}
+
+/// Remove and return `table`'s `base` path, if it has one.
+fn take_base(table: &mut Table, label: &str) -> Result<Option<String>, ConfigError> {
+    match table.remove("base") {
+        None => Ok(None),
+        Some(Value::String(b)) => Ok(Some(b)),
+        Some(_) => Err(ConfigError::BadKey {
+            path: label.to_string(),
+            key: "base".into(),
+            message: "must be a path string".into(),
+        }),
+    }
 }
 
 fn apply_base(
@@ -77,15 +125,8 @@ fn apply_base(
     label: &str,
     stack: &mut Vec<PathBuf>,
 ) -> Result<Table, ConfigError> {
-    let Some(base) = table.remove("base") else {
+    let Some(base) = take_base(&mut table, label)? else {
         return Ok(table);
-    };
-    let Value::String(base) = base else {
-        return Err(ConfigError::BadKey {
-            path: label.to_string(),
-            key: "base".into(),
-            message: "must be a path string".into(),
-        });
     };
     let mut merged = resolve_table(&dir.join(base), stack)?;
     merge_into(&mut merged, table);
@@ -189,6 +230,24 @@ mod tests {
         assert_eq!(c.reward.weights["flying_all_feet"], -2.0);
         // untouched defaults survive the merge
         assert_eq!(c.reward.weights["action_rate_l2"], -0.01);
+    }
+
+    #[test]
+    fn layers_come_base_first_and_the_document_merges_them_file_over_base() {
+        let d = tmpdir("layers");
+        write(&d, "a.toml", "[ppo]\ngamma = 0.9\nlam = 0.8\n[task]\nepisode_length_s = 7.0\n");
+        std::fs::create_dir_all(d.join("sub")).unwrap();
+        let b = write(&d.join("sub"), "b.toml", "base = \"../a.toml\"\n[ppo]\nlam = 0.7\n");
+        let layers = config_layers(&b).unwrap();
+        let names: Vec<_> = layers.iter().map(|(p, _)| p.file_name().unwrap().to_owned()).collect();
+        assert_eq!(names, ["a.toml", "b.toml"]);
+        assert!(layers.iter().all(|(_, t)| !t.contains_key("base")));
+        let doc = config_document(&b).unwrap();
+        let ppo = doc["ppo"].as_table().unwrap();
+        assert_eq!((ppo["gamma"].as_float(), ppo["lam"].as_float()), (Some(0.9), Some(0.7)));
+        assert_eq!(doc["task"]["episode_length_s"].as_float(), Some(7.0));
+        // The env part of the document is what load_config reads.
+        assert_eq!(load_config(&b).unwrap().task.episode_length_s, 7.0);
     }
 
     #[test]

@@ -3,8 +3,8 @@
 mod load;
 
 pub use load::{
-    LEARNER_TABLES, apply_overrides, load_config, load_config_str, merge_into, parse_override,
-    task_config,
+    LEARNER_TABLES, apply_overrides, config_document, config_layers, load_config, load_config_str,
+    merge_into, parse_override, task_config,
 };
 
 use crate::curriculum::CurriculumCfg;

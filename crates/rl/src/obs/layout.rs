@@ -29,6 +29,48 @@ pub const SEGMENTS: [(&str, usize); 9] = [
     ("height_grid", GRID_SIDE * GRID_SIDE),
 ];
 
+/// Length of the observation vector: the sum of the [`SEGMENTS`] sizes (521).
+pub const OBS_DIM: usize = segment_end(SEGMENTS.len() - 1);
+
+/// Index of the segment called `name` in [`SEGMENTS`]; a compile error when used in a constant
+/// with a name the layout does not declare.
+pub const fn segment_index(name: &str) -> usize {
+    let mut i = 0;
+    while i < SEGMENTS.len() {
+        if const_str_eq(SEGMENTS[i].0, name) {
+            return i;
+        }
+        i += 1;
+    }
+    panic!("no such observation segment");
+}
+
+/// One past the last index of segment `i` of [`SEGMENTS`].
+pub const fn segment_end(i: usize) -> usize {
+    let mut end = 0;
+    let mut j = 0;
+    while j <= i {
+        end += SEGMENTS[j].1;
+        j += 1;
+    }
+    end
+}
+
+const fn const_str_eq(a: &str, b: &str) -> bool {
+    let (a, b) = (a.as_bytes(), b.as_bytes());
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut i = 0;
+    while i < a.len() {
+        if a[i] != b[i] {
+            return false;
+        }
+        i += 1;
+    }
+    true
+}
+
 /// The resolved layout with offsets.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ObsLayout {

@@ -344,7 +344,7 @@ def compare_markdown(ours: dict[tuple[str, int], dict[str, str]], other: dict[tu
         "| stair type | level | riser (cm) | Rapier (eval) | MuJoCo (sim2sim) | MuJoCo - Rapier | falls R / M |",
         "|---|---:|---:|---:|---:|---:|---:|",
     ]
-    for key in sorted(ours, key=lambda k: (k[0], k[1])):
+    for key in ours:  # the order of the run
         m = ours[key]
         e = other.get(key)
         if e is None:

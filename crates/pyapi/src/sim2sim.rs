@@ -279,7 +279,10 @@ impl Sim2SimCell {
                 }
                 PieceShape::ConvexHull { points } => {
                     d.set_item("shape", "hull")?;
-                    d.set_item("points", points.iter().map(|p| p.to_vec()).collect::<Vec<_>>())?;
+                    d.set_item(
+                        "points",
+                        points.iter().map(|p| p.to_vec()).collect::<Vec<_>>(),
+                    )?;
                 }
                 PieceShape::TriMesh { .. } => {
                     return Err(PyValueError::new_err(
@@ -392,7 +395,10 @@ impl Sim2SimCell {
         }
         let s = robot_state(state)?;
         let mut obs = vec![0.0f32; self.obs_dim];
-        let (out, ended) = self.cell_mut()?.step(i, &a, s, &mut obs).map_err(eval_err)?;
+        let (out, ended) = self
+            .cell_mut()?
+            .step(i, &a, s, &mut obs)
+            .map_err(eval_err)?;
         let ep = match ended {
             Some(st) => {
                 let d = PyDict::new(py);
@@ -458,9 +464,7 @@ pub fn write_sim2sim(
     doc["cells"] = results.iter().map(report::cell_json).collect();
     std::fs::create_dir_all(&out)
         .map_err(|e| PyRuntimeError::new_err(format!("{}: {e}", out.display())))?;
-    let w = |name: &str, text: &str| {
-        report::write_atomic(&out.join(name), text).map_err(eval_err)
-    };
+    let w = |name: &str, text: &str| report::write_atomic(&out.join(name), text).map_err(eval_err);
     w("metrics.csv", &report::metrics_csv(&results))?;
     w("episodes.csv", &report::episodes_csv(&results))?;
     let text = serde_json::to_string_pretty(&doc).expect("JSON serialises");

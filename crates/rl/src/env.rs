@@ -414,7 +414,13 @@ impl Env {
     }
 
     /// The part of a step after the physics, on [`Env::state`]: `a` is the clipped action.
-    fn conclude_step(&mut self, sh: &Shared, a: [f32; 12], obs: &mut [f32], mut clock: Lap) -> StepOut {
+    fn conclude_step(
+        &mut self,
+        sh: &Shared,
+        a: [f32; 12],
+        obs: &mut [f32],
+        mut clock: Lap,
+    ) -> StepOut {
         let cfg = &sh.cfg;
         // Field by field (not `self.state()`), so that the other fields stay mutable below.
         let s: &RobotState = match &self.external {

@@ -235,16 +235,30 @@ mod tests {
     #[test]
     fn layers_come_base_first_and_the_document_merges_them_file_over_base() {
         let d = tmpdir("layers");
-        write(&d, "a.toml", "[ppo]\ngamma = 0.9\nlam = 0.8\n[task]\nepisode_length_s = 7.0\n");
+        write(
+            &d,
+            "a.toml",
+            "[ppo]\ngamma = 0.9\nlam = 0.8\n[task]\nepisode_length_s = 7.0\n",
+        );
         std::fs::create_dir_all(d.join("sub")).unwrap();
-        let b = write(&d.join("sub"), "b.toml", "base = \"../a.toml\"\n[ppo]\nlam = 0.7\n");
+        let b = write(
+            &d.join("sub"),
+            "b.toml",
+            "base = \"../a.toml\"\n[ppo]\nlam = 0.7\n",
+        );
         let layers = config_layers(&b).unwrap();
-        let names: Vec<_> = layers.iter().map(|(p, _)| p.file_name().unwrap().to_owned()).collect();
+        let names: Vec<_> = layers
+            .iter()
+            .map(|(p, _)| p.file_name().unwrap().to_owned())
+            .collect();
         assert_eq!(names, ["a.toml", "b.toml"]);
         assert!(layers.iter().all(|(_, t)| !t.contains_key("base")));
         let doc = config_document(&b).unwrap();
         let ppo = doc["ppo"].as_table().unwrap();
-        assert_eq!((ppo["gamma"].as_float(), ppo["lam"].as_float()), (Some(0.9), Some(0.7)));
+        assert_eq!(
+            (ppo["gamma"].as_float(), ppo["lam"].as_float()),
+            (Some(0.9), Some(0.7))
+        );
         assert_eq!(doc["task"]["episode_length_s"].as_float(), Some(7.0));
         // The env part of the document is what load_config reads.
         assert_eq!(load_config(&b).unwrap().task.episode_length_s, 7.0);

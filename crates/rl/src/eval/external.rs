@@ -232,7 +232,10 @@ mod tests {
             ..EvalCfg::default()
         };
         let (kind, level) = (TerrainKind::Straight, 2);
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
         let stop = AtomicBool::new(false);
         let ctx = CellCtx {
             policy: &p.policy,
@@ -275,8 +278,14 @@ mod tests {
             assert_eq!(g.reason, w.reason);
             assert_eq!(g.success, w.success);
             assert!((g.duration_s - w.duration_s).abs() < 1e-6, "{g:?} vs {w:?}");
-            assert!((g.mean_power_w - w.mean_power_w).abs() < 1e-3, "{g:?} vs {w:?}");
-            assert!((g.pos_error_m - w.pos_error_m).abs() < 1e-5, "{g:?} vs {w:?}");
+            assert!(
+                (g.mean_power_w - w.mean_power_w).abs() < 1e-3,
+                "{g:?} vs {w:?}"
+            );
+            assert!(
+                (g.pos_error_m - w.pos_error_m).abs() < 1e-5,
+                "{g:?} vs {w:?}"
+            );
         }
     }
 }

@@ -199,7 +199,9 @@ mod tests {
         assert_eq!(seg("joint_vel"), want_qd);
         assert_eq!(seg("last_action"), last.to_vec());
         let goal = seg("goal");
-        assert!((goal[0] - 1.0).abs() < 1e-6 && goal[1].abs() < 1e-6 && (goal[2] - 0.3).abs() < 1e-6);
+        assert!(
+            (goal[0] - 1.0).abs() < 1e-6 && goal[1].abs() < 1e-6 && (goal[2] - 0.3).abs() < 1e-6
+        );
         let grid = layout.get("height_grid").unwrap();
         let centre = grid.offset + (GRID_SIDE / 2) * GRID_SIDE + GRID_SIDE / 2;
         let h = 0.4 - terrain.height_at(0.1, -0.2) - cfg.grid_height_offset_m;

@@ -112,7 +112,7 @@ def test_a_short_cell_runs_end_to_end_and_writes_evals_reports(tmp_path: Path) -
     assert "| straight | 2 |" in cmp and "+0.0" in cmp
 
 
-def test_the_protocol_episodes_are_evals_starts_and_goals() -> None:
+def test_a_cell_has_the_same_starts_and_goals_for_the_same_seed() -> None:
     a, b = cell("lshaped", 3, episodes=3), cell("lshaped", 3, episodes=3)
     for i in range(3):
         assert a.goal(i) == b.goal(i)

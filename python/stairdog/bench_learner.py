@@ -80,7 +80,7 @@ def run_variant(name: str, config: str, num_envs: int, threads: int, device: str
 def format_table(runs: list[VariantRun], args: argparse.Namespace) -> str:
     """A markdown table, the first run as the baseline of the speed-up column."""
     base = runs[0].env_steps_per_s
-    configs = sorted({r.config for r in runs}, key=[r.config for r in runs].index)
+    configs = list(dict.fromkeys(r.config for r in runs))  # in run order
     lines = [
         f"{args.num_envs} envs, {args.threads} env threads, {torch.get_num_threads()} torch threads, {args.device}, "
         f"{', '.join(configs)}; medians of {args.iterations} iterations",

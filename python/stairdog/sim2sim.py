@@ -31,21 +31,13 @@ from typing import Any
 
 import numpy as np
 
+from stairdog.bench import import_mujoco
+from stairdog.evaluation import ALL_TERRAINS as DEFAULT_TERRAINS
 from stairdog.evaluation import parse_levels
 
 GROUPS = ("base", "head", "hip", "thigh", "calf", "foot")
 """Contact groups, in the order of the codes of `RobotGeoms.group` (`-1`: not the robot)."""
 
-DEFAULT_TERRAINS = "straight,lshaped,spiral"
-
-
-def import_mujoco() -> Any:
-    """The mujoco module, or an ImportError naming the extra that installs it."""
-    try:
-        import mujoco
-    except ImportError as e:
-        raise ImportError(f"sim2sim needs mujoco: pip install 'stairdog[bench]' ({e})", name="mujoco") from e
-    return mujoco
 
 
 @dataclass(frozen=True)
@@ -118,11 +110,12 @@ class MujocoRobot:
         d.qpos[0:3] = state["base_pos"]
         d.qpos[3:7] = [w, x, y, z]
         d.qpos[sc.qadr] = state["q"]
-        rot = quat_to_matrix(np.array([w, x, y, z]))
         # A free joint's velocity: linear of the body origin in the world frame, angular in the
-        # body frame.
+        # body frame (the world angular velocity turned by the inverse orientation).
+        inverse = np.zeros(4)
+        mj.mju_negQuat(inverse, np.array([w, x, y, z]))
         d.qvel[0:3] = state["lin_vel_w"]
-        d.qvel[3:6] = rot.T @ np.asarray(state["ang_vel_w"], dtype=np.float64)
+        mj.mju_rotVecQuat(d.qvel[3:6], np.asarray(state["ang_vel_w"], dtype=np.float64), inverse)
         d.qvel[sc.vadr] = state["qd"]
         mj.mj_forward(m, d)
 
@@ -165,10 +158,11 @@ class MujocoRobot:
             if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
                 finite = False
                 break
-            p = tau.astype(np.float64) * d.qvel[sc.vadr]
+            t64 = tau.astype(np.float64)
+            p = t64 * d.qvel[sc.vadr]
             power += float(p.sum())
             abs_power += float(np.abs(p).sum())
-            tau_sq += float(np.square(tau, dtype=np.float64).sum())
+            tau_sq += float(t64 @ t64)
             for k in range(d.ncon):
                 a, b = d.contact.geom1[k], d.contact.geom2[k]
                 r, t = (a, b) if g.group[a] >= 0 else (b, a)
@@ -195,18 +189,6 @@ class MujocoRobot:
             wall=wall,
         )
         return s
-
-
-def quat_to_matrix(q: np.ndarray) -> np.ndarray:
-    """Rotation matrix of a unit quaternion (w, x, y, z)."""
-    w, x, y, z = q
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-            [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-            [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-        ]
-    )
 
 
 def build_model(cell: Any, env: int, opts: PhysicsOptions) -> Any:

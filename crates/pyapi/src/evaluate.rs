@@ -9,11 +9,34 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 
-fn eval_err(e: EvalError) -> PyErr {
+pub(crate) fn eval_err(e: EvalError) -> PyErr {
     if e.is_setup() {
         PyValueError::new_err(e.to_string())
     } else {
         PyRuntimeError::new_err(e.to_string())
+    }
+}
+
+/// A stair type by name; ValueError naming it otherwise.
+pub(crate) fn terrain_kind(name: &str) -> PyResult<TerrainKind> {
+    name.parse::<TerrainKind>()
+        .map_err(|e| PyValueError::new_err(format!("terrain {name:?}: {e}")))
+}
+
+/// `KEY=VALUE` overrides as the tables `eval::load_policy` takes; ValueError for a bad one.
+pub(crate) fn parse_sets(sets: Option<Vec<String>>) -> PyResult<Vec<toml::Table>> {
+    sets.unwrap_or_default()
+        .iter()
+        .map(|s| parse_override(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// `eval`'s choice of env config: `config` when given, else the card's, else `fallback`.
+pub(crate) fn config_choice(config: Option<PathBuf>, fallback: String) -> ConfigChoice {
+    match config {
+        Some(p) => ConfigChoice::File(p),
+        None => ConfigChoice::CardElse(PathBuf::from(fallback)),
     }
 }
 
@@ -44,22 +67,14 @@ pub fn evaluate(
 ) -> PyResult<(String, String)> {
     let kinds = terrains
         .iter()
-        .map(|t| {
-            t.parse::<TerrainKind>()
-                .map_err(|e| PyValueError::new_err(format!("terrain {t:?}: {e}")))
-        })
+        .map(|t| terrain_kind(t))
         .collect::<PyResult<Vec<_>>>()?;
     if record > 0 && out.is_none() {
         return Err(PyValueError::new_err(
             "record > 0 needs an out folder for the MCAP files",
         ));
     }
-    let sets = sets
-        .unwrap_or_default()
-        .iter()
-        .map(|s| parse_override(s))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let sets = parse_sets(sets)?;
     let cfg = EvalCfg {
         terrains: kinds.clone(),
         levels: levels.clone(),
@@ -72,10 +87,7 @@ pub fn evaluate(
     };
     let dir = out.clone().unwrap_or_else(std::env::temp_dir);
     let runner = Runner::new(cfg, dir, Arc::new(AtomicBool::new(false))).map_err(eval_err)?;
-    let choice = match config {
-        Some(p) => ConfigChoice::File(p),
-        None => ConfigChoice::CardElse(PathBuf::from(fallback_config)),
-    };
+    let choice = config_choice(config, fallback_config);
     let loaded = eval::load_policy(&policy, &choice, &sets, runner.model()).map_err(eval_err)?;
     let jobs: Vec<Job> = kinds
         .iter()

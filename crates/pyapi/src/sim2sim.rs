@@ -5,22 +5,14 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyIndexError, PyKeyError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use stairdog_rl::cfg::parse_override;
-use stairdog_rl::eval::{self, CellResult, ConfigChoice, EvalCfg, EvalError, ExternalCell, report};
+use stairdog_rl::eval::{self, CellResult, EvalCfg, ExternalCell, report};
 use stairdog_sim::{RobotModel, RobotState};
-use stairdog_terrain::{PieceShape, Surface, TerrainKind};
+use stairdog_terrain::{PieceShape, Surface};
 use std::path::PathBuf;
 use std::sync::Arc;
 
+use crate::evaluate::{config_choice, eval_err, parse_sets, terrain_kind};
 use crate::typed;
-
-fn eval_err(e: EvalError) -> PyErr {
-    if e.is_setup() {
-        PyValueError::new_err(e.to_string())
-    } else {
-        PyRuntimeError::new_err(e.to_string())
-    }
-}
 
 /// One (stair type, test level) of `eval`'s protocol for one ONNX policy, stepped by the
 /// caller's physics: the same envs, terrains, starts, goals, end rules and metrics as `eval`.
@@ -155,15 +147,8 @@ impl Sim2SimCell {
         fallback_config: String,
         sets: Option<Vec<String>>,
     ) -> PyResult<Self> {
-        let kind = terrain
-            .parse::<TerrainKind>()
-            .map_err(|e| PyValueError::new_err(format!("terrain {terrain:?}: {e}")))?;
-        let sets = sets
-            .unwrap_or_default()
-            .iter()
-            .map(|s| parse_override(s))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let kind = terrain_kind(terrain)?;
+        let sets = parse_sets(sets)?;
         let cfg = EvalCfg {
             terrains: vec![kind],
             levels: vec![level],
@@ -175,10 +160,7 @@ impl Sim2SimCell {
         };
         let model =
             RobotModel::go2().map_err(|e| PyRuntimeError::new_err(format!("robot model: {e}")))?;
-        let choice = match config {
-            Some(p) => ConfigChoice::File(p),
-            None => ConfigChoice::CardElse(PathBuf::from(fallback_config)),
-        };
+        let choice = config_choice(config, fallback_config);
         let loaded = eval::load_policy(&policy, &choice, &sets, &model).map_err(eval_err)?;
         let obs_dim = loaded.policy.obs_dim();
         let inner = ExternalCell::new(&loaded, &model, &cfg, kind, level).map_err(eval_err)?;

@@ -183,7 +183,7 @@ pub struct Env {
     since_push: u32,
     /// The state of the last step when it was simulated elsewhere ([`Env::step_external`]);
     /// `None` while the Rapier world is the physics (cleared by every reset).
-    external: Option<Box<RobotState>>,
+    external: Option<RobotState>,
 }
 
 impl Env {
@@ -277,7 +277,7 @@ impl Env {
     /// Robot state after the last step: the Rapier world's, or the one given to
     /// [`Env::step_external`] (after a reset: the spawn state, in both cases the world's).
     pub fn state(&self) -> &RobotState {
-        self.external.as_deref().unwrap_or(self.world.state())
+        current(&self.external, &self.world)
     }
 
     /// Per-term weighted rewards of the last step (order of `Shared::rewards.names()`).
@@ -391,10 +391,10 @@ impl Env {
         let (a, _) = joint_targets(sh, action);
         let clock = Lap::start(sh.profile);
         self.times.steps += 1;
-        if state.non_finite || !state_is_finite(&state) {
+        if state.non_finite || !state.is_finite() {
             return self.non_finite_reset(sh, obs);
         }
-        self.external = Some(Box::new(state));
+        self.external = Some(state);
         self.conclude_step(sh, a, obs, clock)
     }
 
@@ -423,10 +423,7 @@ impl Env {
     ) -> StepOut {
         let cfg = &sh.cfg;
         // Field by field (not `self.state()`), so that the other fields stay mutable below.
-        let s: &RobotState = match &self.external {
-            Some(b) => b,
-            None => self.world.state(),
-        };
+        let s = current(&self.external, &self.world);
         let [bx, by, _] = s.base_pos;
         let yaw = yaw_of(s.base_quat);
         let (d_goal, d_path, proj) = self.goal_distances(bx, by);
@@ -572,10 +569,7 @@ impl Env {
     /// random stream when `noisy`.
     fn observe(&mut self, sh: &Shared, obs: &mut [f32], noisy: bool) {
         let inp = ObsInput {
-            state: match &self.external {
-                Some(b) => b,
-                None => self.world.state(),
-            },
+            state: current(&self.external, &self.world),
             terrain: &self.slot.terrain,
             goal: self.goal,
             last_action: &self.last_action,
@@ -599,22 +593,8 @@ pub fn joint_targets(sh: &Shared, action: &[f32]) -> ([f32; 12], [f32; 12]) {
     (a, target)
 }
 
-/// Whether every number of `s` that the step reads is finite.
-fn state_is_finite(s: &RobotState) -> bool {
-    let f = |v: &[f32]| v.iter().all(|x| x.is_finite());
-    f(&s.base_pos)
-        && f(&s.base_quat)
-        && f(&s.lin_vel_w)
-        && f(&s.ang_vel_w)
-        && f(&s.lin_vel_b)
-        && f(&s.ang_vel_b)
-        && f(&s.gravity_b)
-        && f(&s.q)
-        && f(&s.qd)
-        && f(&s.qdd)
-        && f(&s.tau)
-        && s.foot_pos.iter().all(|p| f(p))
-        && s.abs_power_w.is_finite()
-        && s.power_w.is_finite()
-        && s.tau_sq.is_finite()
+/// The state of the last step: the one given to [`Env::step_external`], else the world's. A
+/// function of the two fields (not of `&Env`), so that the env's other fields stay mutable.
+fn current<'a>(external: &'a Option<RobotState>, world: &'a World) -> &'a RobotState {
+    external.as_ref().unwrap_or(world.state())
 }

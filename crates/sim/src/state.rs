@@ -139,6 +139,21 @@ impl RobotState {
         self.ang_vel_b = (to_body * Vector::from(self.ang_vel_w)).into();
         self.gravity_b = (to_body * -Vector::Z).into();
     }
+
+    /// Whether every number of the state is finite (the reset part as [`ResetState::is_finite`]).
+    pub fn is_finite(&self) -> bool {
+        let all = |v: &[f32]| v.iter().all(|x| x.is_finite());
+        ResetState::from(self).is_finite()
+            && all(&self.lin_vel_b)
+            && all(&self.ang_vel_b)
+            && all(&self.gravity_b)
+            && all(&self.tau)
+            && all(&self.qdd)
+            && self.foot_pos.iter().all(|p| all(p))
+            && [self.power_w, self.abs_power_w, self.tau_sq]
+                .iter()
+                .all(|x| x.is_finite())
+    }
 }
 
 impl ResetState {

@@ -35,21 +35,22 @@ impl Writer<'_, '_> {
         self.k += 1;
     }
 
-    /// The segment `name` is complete.
+    /// The segment `name` is complete: `end` is where the layout puts its end (a constant).
     #[inline]
-    fn end(&self, name: &str) {
-        let i = SEGMENTS
-            .iter()
-            .position(|s| s.0 == name)
-            .expect("the builder names declared segments");
+    fn end(&self, name: &str, end: usize) {
         assert_eq!(
-            self.k,
-            segment_end(i),
-            "observation segment {name} ends at {} but the layout says {}",
-            self.k,
-            segment_end(i)
+            self.k, end,
+            "observation segment {name} ends at {} but the layout says {end}",
+            self.k
         );
     }
+}
+
+/// `w.end` with the segment's end evaluated at compile time (an unknown name fails to compile).
+macro_rules! end_of {
+    ($w:ident, $name:literal) => {
+        $w.end($name, const { segment_end(segment_index($name)) })
+    };
 }
 
 /// What the observation needs besides the robot state.
@@ -80,27 +81,27 @@ pub fn write_obs(
     for v in s.lin_vel_b {
         w.put(v * cfg.scale_lin_vel, cfg.noise_lin_vel);
     }
-    w.end("base_lin_vel");
+    end_of!(w, "base_lin_vel");
     for v in s.ang_vel_b {
         w.put(v * cfg.scale_ang_vel, cfg.noise_ang_vel);
     }
-    w.end("base_ang_vel");
+    end_of!(w, "base_ang_vel");
     for v in s.gravity_b {
         w.put(v, cfg.noise_gravity);
     }
-    w.end("projected_gravity");
+    end_of!(w, "projected_gravity");
     for j in 0..12 {
         w.put(s.q[j] - inp.default_q[j], cfg.noise_joint_pos);
     }
-    w.end("joint_pos");
+    end_of!(w, "joint_pos");
     for j in 0..12 {
         w.put(s.qd[j] * cfg.scale_joint_vel, cfg.noise_joint_vel);
     }
-    w.end("joint_vel");
+    end_of!(w, "joint_vel");
     for &a in inp.last_action {
         w.put(a, 0.0);
     }
-    w.end("last_action");
+    end_of!(w, "last_action");
     let [bx, by, bz] = s.base_pos;
     let yaw = yaw_of(s.base_quat);
     let (sn, cs) = yaw.sin_cos();
@@ -109,7 +110,7 @@ pub fn write_obs(
     w.put((cs * dx + sn * dy).clamp(-gc, gc), 0.0);
     w.put((-sn * dx + cs * dy).clamp(-gc, gc), 0.0);
     w.put(wrap_angle(inp.goal.yaw - yaw), 0.0);
-    w.end("goal");
+    end_of!(w, "goal");
     let clip = cfg.height_clip_m;
     for f in &s.foot_pos {
         for i in 0..FOOT_RING_POINTS {
@@ -124,7 +125,7 @@ pub fn write_obs(
             );
         }
     }
-    w.end("foot_heights");
+    end_of!(w, "foot_heights");
     let half = (GRID_SIDE / 2) as f32;
     let res = cfg.grid_resolution_m;
     for r in 0..GRID_SIDE {
@@ -136,7 +137,7 @@ pub fn write_obs(
             w.put(h.clamp(-clip, clip), cfg.noise_height);
         }
     }
-    w.end("height_grid");
+    end_of!(w, "height_grid");
 }
 
 #[cfg(test)]

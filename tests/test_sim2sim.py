@@ -128,7 +128,7 @@ def test_bad_state_dicts_and_steps_are_clear_errors() -> None:
         c.step(0, a, {k: v for k, v in s.items() if k != "power_w"})
     with pytest.raises(ValueError, match=r"state\[\"q\"\].*shape \[12\]"):
         c.step(0, a, {**s, "q": np.zeros(11, dtype=np.float32)})
-    with pytest.raises(ValueError, match="action.*not finite"):
+    with pytest.raises(ValueError, match="non-finite action"):
         c.step(0, np.full(12, np.nan, dtype=np.float32), s)
     with pytest.raises(IndexError, match="out of range"):
         c.state(5)

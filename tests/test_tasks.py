@@ -24,7 +24,10 @@ def test_every_task_name_finds_a_shipped_config():
 
 def test_set_values_are_toml_with_bare_strings_allowed():
     got = parse_sets(["reward.weights.termination=-100", "runner.device=cuda", "task.terrains=[\"straight\"]", "obs.noise=false"])
-    assert got == {"reward.weights.termination": -100, "runner.device": "cuda", "task.terrains": ["straight"], "obs.noise": False}
+    assert got == {"reward": {"weights": {"termination": -100}}, "runner": {"device": "cuda"}, "task": {"terrains": ["straight"]}, "obs": {"noise": False}}
+    # Several items under one table merge; a later item wins for the same key.
+    got = parse_sets(["reward.weights.termination=-100", "reward.weights.termination=-5", "reward.sigma_center_m=0.3"])
+    assert got == {"reward": {"weights": {"termination": -5}, "sigma_center_m": 0.3}}
     for bad in ["novalue", "=3", "a..b=1"]:
         with pytest.raises(ConfigError, match="KEY=VALUE"):
             parse_sets([bad])

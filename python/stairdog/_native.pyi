@@ -25,18 +25,30 @@ policy card check and `VecEnv.obs_layout` read (`obs::layout::SEGMENTS`)."""
 NUM_JOINTS: int
 """Joints of the robot, the length of an action (12)."""
 
-__all__ = ["VecEnv", "OnnxPolicy", "SimBatch", "Sim2SimCell", "write_sim2sim", "evaluate", "config_document", "config_layers", "__version__", "OBS_LAYOUT", "NUM_JOINTS"]
+__all__ = [
+    "VecEnv", "OnnxPolicy", "SimBatch", "Sim2SimCell", "write_sim2sim", "evaluate", "config_chain",
+    "parse_override", "parse_levels", "default_policies", "__version__", "OBS_LAYOUT", "NUM_JOINTS",
+]
 
-def config_document(path: str | os.PathLike[str]) -> str:
-    """The whole document of a config file as TOML text: its `base` chain resolved and
-    deep-merged by the Rust loader (the file over its base), `base` removed, learner tables
-    included. ValueError naming the file for an unreadable file, invalid TOML or a `base` cycle.
+def config_chain(path: str | os.PathLike[str]) -> tuple[list[tuple[str, str]], str]:
+    """A config file's `base` chain as the Rust loader reads it, in one pass: (the files,
+    base-most first, each as (path, its own tables as TOML text, `base` removed); the whole
+    document deep-merged, the file over its base, `base` removed, learner tables included, as
+    TOML text). ValueError naming the file for an unreadable file, invalid TOML or a `base` cycle.
     """
 
-def config_layers(path: str | os.PathLike[str]) -> list[tuple[str, str]]:
-    """The files of a config's `base` chain, base-most first: (path, that file's own tables as
-    TOML text, `base` removed). ValueError as for `config_document`.
-    """
+def parse_override(item: str) -> str:
+    """One `KEY=VALUE` override (`--set`) as the TOML text of the nested table it stands for:
+    the value read as TOML, else as a bare string. ValueError for a bad one."""
+
+def parse_levels(levels: str) -> list[int]:
+    """`"1-6"`, `"2-4,6"` -> sorted distinct levels, as `eval --levels` reads them; ValueError
+    naming the bad part."""
+
+def default_policies(policies: str | os.PathLike[str], terrains: list[str]) -> list[tuple[str, str, str | None]]:
+    """`eval`'s default policy for each stair type from the folder `policies`: (type, file,
+    note when the stage-1 policy stands in for a missing stage-2 one). ValueError when a type
+    has neither."""
 
 def evaluate(
     policy: str | os.PathLike[str],

@@ -131,6 +131,55 @@ def _is_floor_slab(half: Any, pos: Any) -> bool:
     return min(half[0], half[1]) >= 10.0 and abs(pos[2] + half[2]) < 1e-6
 
 
+MUJOCO_INTEGRATORS = ("euler", "implicit", "implicitfast", "rk4")
+"""MuJoCo integrators by the names `mujoco_robot_spec` takes."""
+
+
+def terrain_friction(mu: float) -> list[float]:
+    """MuJoCo's friction triple for Coulomb coefficient `mu` (only the first, sliding, is used
+    with condim 3)."""
+    return [float(mu), 0.005, 0.0001]
+
+
+def mujoco_robot_spec(
+    urdf_text: str,
+    timestep_s: float,
+    gravity_m_s2: float,
+    friction: float,
+    fuse_static: bool,
+    integrator: str = "euler",
+    cone: str = "pyramidal",
+) -> Any:
+    """An `MjSpec` of the robot as our simulator builds it, for `bench` and `sim2sim` to add
+    terrain and actuators to: the URDF text (inertias as written, visuals dropped), a free base,
+    every robot geom colliding with the terrain only (contype 1, conaffinity 0; terrain geoms
+    take contype 0, conaffinity 1) at Coulomb coefficient `friction`. `fuse_static` merges fixed
+    links into their parents (`bench`); without it each URDF link keeps its own body, so every geom
+    keeps its link's contact group (`sim2sim`). `cone`: "pyramidal" (MuJoCo's default) or
+    "elliptic" (with impratio 100)."""
+    mujoco = import_mujoco()
+    if integrator not in MUJOCO_INTEGRATORS:
+        raise ValueError(f"integrator {integrator!r}: expected one of {', '.join(MUJOCO_INTEGRATORS)}")
+    if cone not in ("pyramidal", "elliptic"):
+        raise ValueError(f"cone {cone!r}: expected elliptic or pyramidal")
+    spec = mujoco.MjSpec.from_string(urdf_text)
+    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+    spec.compiler.balanceinertia = False
+    spec.compiler.fusestatic = fuse_static
+    spec.compiler.discardvisual = True
+    spec.option.timestep = float(timestep_s)
+    spec.option.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{integrator.upper()}")
+    if cone == "elliptic":
+        spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
+        spec.option.impratio = 100.0
+    spec.option.gravity = [0.0, 0.0, -float(gravity_m_s2)]
+    spec.body("base").add_freejoint()
+    mu = terrain_friction(friction)
+    for geom in spec.geoms:
+        geom.contype, geom.conaffinity, geom.friction = 1, 0, mu
+    return spec
+
+
 def build_mujoco_model(sim: Any, plane_floor: bool = False, elliptic: bool = False) -> Any:
     """MuJoCo's model of `sim`'s scenario: the robot from the URDF text `sim` loaded, fixed links
     merged and inertias as written, a free base, foot spheres and every other collision primitive
@@ -138,23 +187,11 @@ def build_mujoco_model(sim: Any, plane_floor: bool = False, elliptic: bool = Fal
     `plane_floor` swaps the floor slab for a MuJoCo plane (its usual floor; not our geometry);
     `elliptic` uses elliptic friction cones with impratio 100 instead of MuJoCo's defaults."""
     mujoco = import_mujoco()
-    spec = mujoco.MjSpec.from_string(sim.urdf_text)
-    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
-    spec.compiler.balanceinertia = False
-    spec.compiler.fusestatic = True
-    spec.compiler.discardvisual = True
-    spec.option.timestep = sim.dt_s
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
-    spec.option.gravity = [0.0, 0.0, -sim.gravity_m_s2]
-    if elliptic:
-        spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
-        spec.option.impratio = 100.0
-    spec.body("base").add_freejoint()
-    friction = [sim.friction, 0.005, 0.0001]  # only the first (sliding) is used with condim 3
-    # Robot parts touch the terrain only, as in our simulator: robot (contype 1, conaffinity 0),
-    # terrain (contype 0, conaffinity 1).
-    for geom in spec.geoms:
-        geom.contype, geom.conaffinity, geom.friction = 1, 0, friction
+    spec = mujoco_robot_spec(
+        sim.urdf_text, sim.dt_s, sim.gravity_m_s2, sim.friction, fuse_static=True,
+        cone="elliptic" if elliptic else "pyramidal",
+    )
+    friction = terrain_friction(sim.friction)
     for half, pos, (x, y, z, w) in sim.terrain_boxes():
         if plane_floor and _is_floor_slab(half, pos):
             plane = mujoco.mjtGeom.mjGEOM_PLANE

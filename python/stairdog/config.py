@@ -3,10 +3,10 @@
 One TOML file configures a whole run. The Rust environment reads every table except `[ppo]` and
 `[runner]` (it accepts and ignores exactly those two); this module types only those two. A file
 may start with `base = "other.toml"` (relative to the file naming it): the Rust loader resolves
-the chain, checks it for cycles and deep-merges it (`stairdog._native.config_document`), so a
-file means the same thing to both sides; this module checks each file's learner tables on their
-own first (`config_layers`), so that an unknown key or a wrongly typed value is an error naming
-the file that holds it and the key.
+the chain, checks it for cycles and deep-merges it (`stairdog._native.config_chain`, one call
+that returns each file's own tables and the merged document), so a file means the same thing to
+both sides; this module checks each file's learner tables on their own first, so that an unknown
+key or a wrongly typed value is an error naming the file that holds it and the key.
 """
 
 from __future__ import annotations
@@ -149,8 +149,7 @@ def load_config(path: str | Path) -> TrainConfig:
 
     path = Path(path)
     try:
-        layers = _native.config_layers(str(path))
-        document = _native.config_document(str(path))
+        layers, document = _native.config_chain(str(path))
     except ValueError as e:
         raise ConfigError(str(e)) from None
     for file, text in layers:

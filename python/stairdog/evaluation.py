@@ -44,27 +44,18 @@ class EvalResult:
 
 
 def parse_levels(levels: str | int | list[int]) -> list[int]:
-    """`"1-6"`, `"2-4,6"`, `3` or `[1, 3]` -> sorted distinct levels."""
+    """`"1-6"`, `"2-4,6"`, `3` or `[1, 3]` -> sorted distinct levels (a string is read by the
+    Rust parser that `eval --levels` uses)."""
+    from stairdog import _native
+
     if isinstance(levels, int):
         return [levels]
     if isinstance(levels, (list, tuple)):
         return sorted({int(v) for v in levels})
-    out: set[int] = set()
-    for part in str(levels).split(","):
-        part = part.strip()
-        if not part:
-            continue
-        a, _, b = part.partition("-")
-        try:
-            lo, hi = int(a), int(b or a)
-        except ValueError:
-            raise ConfigError(f"levels: {part!r} is not a level or a range like 1-6") from None
-        if lo > hi:
-            raise ConfigError(f"levels: {part!r} is an empty range")
-        out.update(range(lo, hi + 1))
-    if not out:
-        raise ConfigError("levels is empty")
-    return sorted(out)
+    try:
+        return list(_native.parse_levels(str(levels)))
+    except ValueError as e:
+        raise ConfigError(str(e)) from None
 
 
 def evaluate(

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from stairdog.bench import import_mujoco
+from stairdog.bench import import_mujoco, mujoco_robot_spec, terrain_friction
 from stairdog.evaluation import ALL_TERRAINS as DEFAULT_TERRAINS
 from stairdog.evaluation import parse_levels
 
@@ -197,31 +197,11 @@ def build_model(cell: Any, env: int, opts: PhysicsOptions) -> Any:
     inertias as written, a free base, a torque motor per joint, and every terrain piece; robot
     geoms collide with the terrain only, as in Rapier."""
     mujoco = import_mujoco()
-    spec = mujoco.MjSpec.from_string(cell.urdf_text)
-    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
-    spec.compiler.balanceinertia = False
-    spec.compiler.fusestatic = False
-    spec.compiler.discardvisual = True
-    spec.option.timestep = opts.timestep_s
-    integrators = {
-        "euler": mujoco.mjtIntegrator.mjINT_EULER,
-        "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
-        "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
-        "rk4": mujoco.mjtIntegrator.mjINT_RK4,
-    }
-    if opts.integrator not in integrators:
-        raise ValueError(f"integrator {opts.integrator!r}: expected one of {sorted(integrators)}")
-    spec.option.integrator = integrators[opts.integrator]
-    if opts.cone == "elliptic":
-        spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
-        spec.option.impratio = 100.0
-    elif opts.cone != "pyramidal":
-        raise ValueError(f"cone {opts.cone!r}: expected elliptic or pyramidal")
-    spec.option.gravity = [0.0, 0.0, -float(cell.gravity_m_s2)]
-    spec.body("base").add_freejoint()
-    friction = [float(cell.friction), 0.005, 0.0001]
-    for geom in spec.geoms:
-        geom.contype, geom.conaffinity, geom.friction = 1, 0, friction
+    spec = mujoco_robot_spec(
+        cell.urdf_text, opts.timestep_s, cell.gravity_m_s2, cell.friction, fuse_static=False,
+        integrator=opts.integrator, cone=opts.cone,
+    )
+    friction = terrain_friction(cell.friction)
     for k, p in enumerate(cell.terrain_pieces(env)):
         x, y, z, w = p["quat"]
         common = dict(pos=list(p["pos"]), quat=[w, x, y, z], contype=0, conaffinity=1, friction=friction)
@@ -297,12 +277,6 @@ def run_cell(policy: Any, cell: Any, opts: PhysicsOptions, progress: Any = None)
             still.append(i)
         active = still
     return cell.finish()
-
-
-def default_policy(terrain: str, policies: Path) -> Path:
-    """What `eval` evaluates on `terrain`: its stage-2 policy, else the stage-1 one."""
-    stage2 = policies / f"stage2_{terrain}.onnx"
-    return stage2 if stage2.exists() else policies / "stage1_pyramid.onnx"
 
 
 def write_text_atomic(path: Path, text: str) -> None:
@@ -403,8 +377,17 @@ def main(argv: list[str] | None = None) -> int:
     cells = []
     started = time.perf_counter()
     used: dict[str, str] = {}
-    for terrain in terrains:
-        path = Path(args.policy) if args.policy else default_policy(terrain, Path(args.policies))
+    if args.policy:
+        chosen = [(t, args.policy, None) for t in terrains]
+    else:
+        try:
+            chosen = _native.default_policies(args.policies, terrains)  # eval's own choice rule
+        except ValueError as e:
+            ap.error(str(e))
+    for terrain, file, note in chosen:
+        path = Path(file)
+        if note:
+            print(f"note: {note}", file=sys.stderr)
         policy = _native.OnnxPolicy(str(path))
         used[terrain] = str(path)
         for level in levels:

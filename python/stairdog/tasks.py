@@ -55,24 +55,29 @@ def resolve_task(name_or_path: str | os.PathLike[str]) -> Path:
     raise ConfigError(f"{s!r} is neither a task ({', '.join(known)}) nor a config file")
 
 
-def parse_value(text: str) -> Any:
-    """A `--set` value: TOML (`-100`, `true`, `["straight"]`, `"a b"`), else the bare string."""
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text
-
-
 def parse_sets(items: list[str]) -> dict[str, Any]:
-    """`["reward.weights.termination=-100", ...]` -> `{"reward.weights.termination": -100.0, ...}`."""
+    """`["reward.weights.termination=-100", "runner.device=cuda"]` -> the nested tables they
+    stand for (`{"reward": {"weights": {"termination": -100}}, "runner": {"device": "cuda"}}`),
+    each item read by the Rust loader's `--set` parser (`eval --set` reads it the same way): the
+    value as TOML, else as a bare string."""
+    from stairdog import _native
+
     out: dict[str, Any] = {}
     for item in items:
-        key, sep, value = item.partition("=")
-        key = key.strip()
-        if not sep or not key or any(not part for part in key.split(".")):
-            raise ConfigError(f"--set {item!r}: expected KEY=VALUE with a dotted key, e.g. runner.num_envs=512")
-        out[key] = parse_value(value.strip())
+        try:
+            table = tomllib.loads(_native.parse_override(item))
+        except ValueError as e:
+            raise ConfigError(str(e)) from None
+        _merge(out, table)
     return out
+
+
+def _merge(into: dict[str, Any], table: Mapping[str, Any]) -> None:
+    for k, v in table.items():
+        if isinstance(v, Mapping) and isinstance(into.get(k), dict):
+            _merge(into[k], v)
+        else:
+            into[k] = v
 
 
 def nest(overrides: Mapping[str, Any]) -> dict[str, Any]:

@@ -384,23 +384,60 @@ fn table_text(t: &toml::Table) -> PyResult<String> {
     toml::to_string(t).map_err(|e| PyRuntimeError::new_err(format!("config to TOML: {e}")))
 }
 
-/// The whole document of a config file as TOML text: its `base` chain resolved and deep-merged
-/// by the Rust loader, `base` removed, learner tables included. ValueError naming the file for
-/// an unreadable file, invalid TOML or a `base` cycle.
+/// A config file's `base` chain as the Rust loader reads it, in one pass: (the files, base-most
+/// first, each as (path, its own tables as TOML text, `base` removed); the whole document,
+/// deep-merged, `base` removed, learner tables included, as TOML text). ValueError naming the
+/// file for an unreadable file, invalid TOML or a `base` cycle.
 #[pyfunction]
-fn config_document(path: std::path::PathBuf) -> PyResult<String> {
-    table_text(&stairdog_rl::cfg::config_document(&path).map_err(config_err)?)
+fn config_chain(path: std::path::PathBuf) -> PyResult<(Vec<(String, String)>, String)> {
+    let layers = stairdog_rl::cfg::config_layers(&path).map_err(config_err)?;
+    let mut merged = toml::Table::new();
+    let mut files = Vec::with_capacity(layers.len());
+    for (p, t) in layers {
+        files.push((p.display().to_string(), table_text(&t)?));
+        stairdog_rl::cfg::merge_into(&mut merged, t);
+    }
+    Ok((files, table_text(&merged)?))
 }
 
-/// The files of a config's `base` chain, base-most first: (path, that file's own tables as TOML
-/// text, `base` removed). ValueError as for `config_document`.
+/// One `KEY=VALUE` override (`--set`) as the TOML text of the nested table it stands for, read
+/// as `train` and `eval` read it (TOML value, else a bare string). ValueError for a bad one.
 #[pyfunction]
-fn config_layers(path: std::path::PathBuf) -> PyResult<Vec<(String, String)>> {
-    stairdog_rl::cfg::config_layers(&path)
-        .map_err(config_err)?
+fn parse_override(item: &str) -> PyResult<String> {
+    table_text(&stairdog_rl::cfg::parse_override(item).map_err(config_err)?)
+}
+
+/// Levels written as `eval --levels` takes them (`1-6`, `2-4,6`) -> sorted distinct levels.
+/// ValueError naming the bad part.
+#[pyfunction]
+fn parse_levels(levels: &str) -> PyResult<Vec<usize>> {
+    stairdog_rl::eval::parse_levels(levels)
+        .map_err(|e| PyValueError::new_err(format!("levels: {e}")))
+}
+
+/// `eval`'s default choice of policy from folder `policies` for each stair type: (type, policy
+/// file, note when the stage-1 policy stands in for a missing stage-2 one). ValueError when a
+/// type has neither.
+#[pyfunction]
+fn default_policies(
+    policies: std::path::PathBuf,
+    terrains: Vec<String>,
+) -> PyResult<Vec<(String, String, Option<String>)>> {
+    let kinds = terrains
         .iter()
-        .map(|(p, t)| Ok((p.display().to_string(), table_text(t)?)))
-        .collect()
+        .map(|t| evaluate::terrain_kind(t))
+        .collect::<PyResult<Vec<_>>>()?;
+    Ok(stairdog_rl::eval::assign_from_dir(&policies, &kinds)
+        .map_err(evaluate::eval_err)?
+        .into_iter()
+        .map(|a| {
+            (
+                a.kind.name().to_string(),
+                a.path.display().to_string(),
+                a.note,
+            )
+        })
+        .collect())
 }
 
 /// (segment name, offset, size) of the declared observation layout (`obs::layout::SEGMENTS`).
@@ -421,8 +458,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim2sim::Sim2SimCell>()?;
     m.add_function(wrap_pyfunction!(sim2sim::write_sim2sim, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate, m)?)?;
-    m.add_function(wrap_pyfunction!(config_document, m)?)?;
-    m.add_function(wrap_pyfunction!(config_layers, m)?)?;
+    m.add_function(wrap_pyfunction!(config_chain, m)?)?;
+    m.add_function(wrap_pyfunction!(parse_override, m)?)?;
+    m.add_function(wrap_pyfunction!(parse_levels, m)?)?;
+    m.add_function(wrap_pyfunction!(default_policies, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("OBS_LAYOUT", obs_layout())?;
     m.add("NUM_JOINTS", NUM_JOINTS)?;

@@ -5,7 +5,7 @@ use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyIndexError, PyKeyError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use stairdog_rl::eval::{self, CellResult, EvalCfg, ExternalCell, report};
+use stairdog_rl::eval::{self, CellResult, EvalCfg, EvalError, ExternalCell, report};
 use stairdog_sim::{RobotModel, RobotState};
 use stairdog_terrain::{PieceShape, Surface};
 use std::path::PathBuf;
@@ -369,18 +369,17 @@ impl Sim2SimCell {
         let i = self.env_index(i)?;
         let a = typed::<f32>(action, "action", "float32", &[12])?;
         let a: Vec<f32> = a.readonly().as_slice()?.to_vec();
-        if let Some(j) = a.iter().position(|v| !v.is_finite()) {
-            return Err(PyValueError::new_err(format!(
-                "action[{j}] is not finite ({})",
-                a[j]
-            )));
-        }
         let s = robot_state(state)?;
         let mut obs = vec![0.0f32; self.obs_dim];
         let (out, ended) = self
             .cell_mut()?
             .step(i, &a, s, &mut obs)
-            .map_err(eval_err)?;
+            .map_err(|e| match e {
+                // The caller's action, so a bad argument (eval itself treats it as a failure
+                // met while running: there the policy made it).
+                EvalError::NonFiniteAction { .. } => PyValueError::new_err(e.to_string()),
+                e => eval_err(e),
+            })?;
         let ep = match ended {
             Some(st) => {
                 let d = PyDict::new(py);

@@ -82,29 +82,6 @@ struct Cli {
     quiet: bool,
 }
 
-/// `1-6`, `3`, `1,3,5`, `2-4,6` -> sorted, distinct levels.
-fn parse_levels(s: &str) -> Result<Vec<usize>, String> {
-    let mut out = Vec::new();
-    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-        let bad = || format!("--levels: `{part}` is not a level or a range like 1-6");
-        let (a, b) = match part.split_once('-') {
-            Some((a, b)) => (a.trim(), b.trim()),
-            None => (part, part),
-        };
-        let (a, b): (usize, usize) = (a.parse().map_err(|_| bad())?, b.parse().map_err(|_| bad())?);
-        if a > b {
-            return Err(bad());
-        }
-        out.extend(a..=b);
-    }
-    out.sort_unstable();
-    out.dedup();
-    if out.is_empty() {
-        return Err("--levels is empty".into());
-    }
-    Ok(out)
-}
-
 enum Failure {
     Usage(String),
     Eval(EvalError),
@@ -135,7 +112,7 @@ fn main() -> ExitCode {
 /// Returns whether the run was interrupted.
 fn run(cli: &Cli) -> Result<bool, Failure> {
     let levels = match &cli.levels {
-        Some(s) => parse_levels(s).map_err(Failure::Usage)?,
+        Some(s) => eval::parse_levels(s).map_err(|e| Failure::Usage(format!("--levels: {e}")))?,
         None if cli.compare_stages => vec![STAGE_LEVEL],
         None => (1..=eval::NUM_TEST_LEVELS).collect(),
     };
@@ -336,19 +313,4 @@ fn run_with_bar(
     });
     bar.finish_and_clear();
     Ok(out?)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn levels_accept_ranges_lists_and_mixes() {
-        assert_eq!(parse_levels("1-6").unwrap(), vec![1, 2, 3, 4, 5, 6]);
-        assert_eq!(parse_levels("3").unwrap(), vec![3]);
-        assert_eq!(parse_levels("5,1,3,3").unwrap(), vec![1, 3, 5]);
-        assert_eq!(parse_levels("2-4,6").unwrap(), vec![2, 3, 4, 6]);
-        assert!(parse_levels("4-2").is_err());
-        assert!(parse_levels("x").is_err());
-    }
 }

@@ -117,9 +117,53 @@ pub fn cell_seed(seed: u64, kind: TerrainKind, level: usize) -> u64 {
     h
 }
 
+/// Levels written as `1-6`, `3`, `1,3,5` or `2-4,6` -> sorted, distinct levels; the error
+/// names the part that is not a level or a range. `eval --levels`, `stairdog.evaluate` and
+/// `sim2sim --levels` all read levels through this.
+pub fn parse_levels(s: &str) -> Result<Vec<usize>, String> {
+    let mut out = Vec::new();
+    for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let bad = || format!("`{part}` is not a level or a range like 1-6");
+        let (a, b) = match part.split_once('-') {
+            Some((a, b)) => (a.trim(), b.trim()),
+            None => (part, part),
+        };
+        let (a, b): (usize, usize) = (a.parse().map_err(|_| bad())?, b.parse().map_err(|_| bad())?);
+        if a > b {
+            return Err(format!("`{part}` is an empty range"));
+        }
+        out.extend(a..=b);
+    }
+    out.sort_unstable();
+    out.dedup();
+    if out.is_empty() {
+        return Err("no levels given".into());
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn levels_accept_ranges_lists_and_mixes() {
+        assert_eq!(parse_levels("1-6").unwrap(), vec![1, 2, 3, 4, 5, 6]);
+        assert_eq!(parse_levels("3").unwrap(), vec![3]);
+        assert_eq!(parse_levels("5,1,3,3").unwrap(), vec![1, 3, 5]);
+        assert_eq!(parse_levels(" 2 - 4 ,6").unwrap(), vec![2, 3, 4, 6]);
+        assert!(
+            parse_levels("4-2")
+                .unwrap_err()
+                .contains("`4-2` is an empty range")
+        );
+        assert!(
+            parse_levels("1,x")
+                .unwrap_err()
+                .contains("`x` is not a level")
+        );
+        assert!(parse_levels(" , ").unwrap_err().contains("no levels"));
+    }
 
     #[test]
     fn shares_add_up_and_differ_by_at_most_one() {

@@ -25,7 +25,7 @@ mod select;
 mod stages;
 
 pub use cell::{CellCtx, CellOutcome, CellResult};
-pub use cfg::{EVAL_TERRAINS, EvalCfg, NUM_TEST_LEVELS, cell_seed, shares};
+pub use cfg::{EVAL_TERRAINS, EvalCfg, NUM_TEST_LEVELS, cell_seed, parse_levels, shares};
 pub use error::EvalError;
 pub use external::ExternalCell;
 pub use select::{

@@ -159,6 +159,9 @@ class FakeVecEnv:
         out["episode/success"] = float(success[done].mean())
         out["episode/fall"] = float(terminated[done].mean())
         out["episode/timeout"] = float(truncated[done].mean())
+        # Its falls are all tilts, none touching a wall.
+        out.update({"episode/fall_base": 0.0, "episode/fall_head": 0.0, "episode/fall_tilt": out["episode/fall"],
+                    "episode/fall_wall": 0.0})
         return out
 
     def _reset_envs(self, mask: np.ndarray) -> None:

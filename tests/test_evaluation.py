@@ -1,5 +1,5 @@
 """`stairdog.evaluate`: the eval protocol from Python gives the `eval` binary's numbers for the
-same arguments (from an ONNX file or a checkpoint), and `eval --set` / `--config TASK` reach the
+same arguments (from an ONNX file, a checkpoint or an in-memory torch module), and `eval --set` / `--config TASK` reach the
 env; bad arguments are clear errors."""
 
 from __future__ import annotations
@@ -46,6 +46,28 @@ def test_a_checkpoint_is_evaluated_as_its_export(policy, tmp_path):
     a = evaluate(policy, config=cfg, episode_s=0, **ARGS)
     b = evaluate(run / "checkpoints" / "latest.pt", config=cfg, episode_s=0, **ARGS)
     assert [c["metrics"] for c in a.cells] == [c["metrics"] for c in b.cells]
+
+
+def test_a_torch_module_is_evaluated_as_the_checkpoint_it_holds(policy, tmp_path):
+    from stairdog.export import load_policy
+
+    run = policy.parents[1] / "runs" / "untrained"
+    cfg = short_config(tmp_path, 1.0)
+    _, _, module = load_policy(run / "checkpoints" / "latest.pt")
+    module.train()
+    a = evaluate(module, config=cfg, episode_s=0, **ARGS)
+    b = evaluate(run / "checkpoints" / "latest.pt", config=cfg, episode_s=0, **ARGS)
+    assert [c["metrics"] for c in a.cells] == [c["metrics"] for c in b.cells]
+    assert module.training, "the module's train/eval mode is left as it was"
+
+
+def test_a_module_with_the_wrong_output_is_a_clear_error(policy):
+    import torch
+
+    with pytest.raises(ValueError, match=r"cannot take observations \[batch, \d+\]"):
+        evaluate(torch.nn.Linear(10, 12), terrain="straight", levels=1, episodes=1)
+    with pytest.raises(ValueError, match=r"expected actions \[batch, 12\]"):
+        evaluate(torch.nn.LazyLinear(3), terrain="straight", levels=1, episodes=1)
 
 
 def test_overrides_and_task_names_reach_the_env(exe, policy, tmp_path):

@@ -55,6 +55,15 @@ def test_tiny_run_writes_a_complete_run_directory(tiny_config, make_env, tmp_pat
         assert all(finite(r[c]) == ended for c in per_episode), r
     if ENV_BACKEND == "fake":  # its 20-step episodes end within every 24-step rollout
         assert all(float(r["episode/count"]) > 0 for r in table)
+    # Fall causes: a fall has at least one of trunk, head and tilt, and may have several.
+    causes = ["episode/fall_base", "episode/fall_head", "episode/fall_tilt"]
+    for r in table:
+        if float(r["episode/count"]) > 0:
+            fall, got = float(r["episode/fall"]), [float(r[c]) for c in causes]
+            assert max(got) <= fall + 1e-6 and fall <= sum(got) + 1e-6, r
+            assert 0.0 <= float(r["episode/fall_wall"]) <= fall + 1e-6, r
+        else:
+            assert all(r[c] == "" for c in causes + ["episode/fall_wall"]), r
     # Per-level columns: every ended episode is filed under one level; rates only where some ended.
     levels = probe.num_levels
     for r in table:

@@ -6,8 +6,11 @@ numbers for one policy without leaving Python.
     print(res.table)                          # the Markdown table `eval` prints
     res.cells[0]["metrics"]["success_rate"]   # one dict per (terrain, level)
 
-`policy` is an ONNX file with its card (`python -m stairdog.export`), or a training checkpoint
-(`.pt`) or run folder, exported to a temporary ONNX file first. Same seed, same episodes as
+`policy` is an ONNX file with its card (`python -m stairdog.export`), a training checkpoint
+(`.pt`) or run folder, or a `torch.nn.Module` that maps the env's flat observations
+`[batch, obs_dim]` (raw, as `VecEnv` returns them) to actions `[batch, 12]`; the last two are
+exported to a temporary ONNX file first (a module with the card of the env config it is evaluated
+under: `config`, default the `eval` task's). Same seed, same episodes as
 `cargo run --release --bin eval -- --policy ...`.
 """
 
@@ -18,9 +21,12 @@ import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from stairdog.config import ConfigError
+
+if TYPE_CHECKING:
+    import torch
 
 ALL_TERRAINS = "straight,lshaped,spiral"
 
@@ -59,7 +65,7 @@ def parse_levels(levels: str | int | list[int]) -> list[int]:
 
 
 def evaluate(
-    policy: str | os.PathLike[str],
+    policy: str | os.PathLike[str] | torch.nn.Module,
     terrain: str | list[str] = ALL_TERRAINS,
     levels: str | int | list[int] = "1-6",
     episodes: int = 300,
@@ -80,14 +86,21 @@ def evaluate(
     terrains = terrain.split(",") if isinstance(terrain, str) else list(terrain)
     sets = [f"{k}={_toml_value(v)}" for k, v in (overrides or {}).items()]
     cfg = str(resolve_task(config)) if config is not None else None
-    src = Path(policy)
     with tempfile.TemporaryDirectory(prefix="stairdog-eval-") as tmp:
-        if src.suffix != ".onnx":
-            from stairdog.export import export_onnx
-
-            onnx = Path(tmp) / "policy.onnx"
-            export_onnx(src, onnx, verify=False)
+        onnx = Path(tmp) / "policy.onnx"
+        if _is_module(policy):
+            # A module has no training config of its own: it is evaluated under `config`, else
+            # the `eval` task's, and its card is that env's.
+            cfg = cfg if cfg is not None else str(resolve_task("Stairdog-Eval-v0"))
+            _export_module(policy, cfg, onnx)  # type: ignore[arg-type]
             src = onnx
+        else:
+            src = Path(policy)  # type: ignore[arg-type]
+            if src.suffix != ".onnx":
+                from stairdog.export import export_onnx
+
+                export_onnx(src, onnx, verify=False)
+                src = onnx
         table, cells = _native.evaluate(
             str(src),
             [t.strip() for t in terrains],
@@ -102,3 +115,26 @@ def evaluate(
             record=record,
         )
     return EvalResult(table=table, cells=json.loads(cells))
+
+
+def _is_module(policy: Any) -> bool:
+    import sys
+
+    torch = sys.modules.get("torch")  # a module can only exist if torch was imported
+    return torch is not None and isinstance(policy, torch.nn.Module)
+
+
+def _export_module(policy: torch.nn.Module, config: str, out: Path) -> None:
+    """`policy` as ONNX with the card of the env config it will be evaluated under."""
+    from stairdog import _native
+    from stairdog.export import module_card, write_onnx
+    from stairdog.runner import env_facts
+
+    env = _native.VecEnv(config, 1, seed=0, threads=1)
+    card = module_card(env_facts(env), out.name, f"<torch module {type(policy).__name__}>")
+    was_training = policy.training
+    policy.eval()
+    try:
+        write_onnx(policy, card, out, verify=False)
+    finally:
+        policy.train(was_training)

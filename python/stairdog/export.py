@@ -86,13 +86,43 @@ def sidecar(path: Path, payload: dict[str, Any], onnx_name: str) -> dict[str, An
 def export_onnx(source: str | Path, out: str | Path, verify: bool = True) -> dict[str, Any]:
     """Write `out` (.onnx) and its sidecar `.json`; returns the sidecar dict (with `verify_max_abs_diff`
     when checked)."""
+    out = Path(out)
+    path, payload, policy = load_policy(source)
+    return write_onnx(policy, sidecar(path, payload, out.name), out, verify)
+
+
+def module_card(facts: dict[str, Any], onnx_name: str, source: str) -> dict[str, Any]:
+    """The card of a policy that is a torch module over the env's flat observations rather than
+    a checkpoint (`facts` as `runner.env_facts` gives them): no training config, iteration 0."""
+    payload = {
+        "env": facts,
+        "ppo": {"obs_normalization": False},
+        "iteration": 0,
+        "env_steps": 0,
+        "config_toml": "",
+    }
+    return sidecar(Path(source), payload, onnx_name)
+
+
+def write_onnx(policy: torch.nn.Module, meta: dict[str, Any], out: str | Path, verify: bool = True) -> dict[str, Any]:
+    """Export `policy` (flat observations `[batch, obs_dim]` -> actions `[batch, action_dim]`) to
+    `out` with the card `meta` beside it and in its metadata; returns `meta`."""
     import onnx
 
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    path, payload, policy = load_policy(source)
-    meta = sidecar(path, payload, out.name)
     dummy = torch.zeros(4, meta["obs_dim"])
+    try:
+        with torch.no_grad():
+            got = policy(dummy)
+    except RuntimeError as e:
+        raise ValueError(f"the policy cannot take observations [batch, {meta['obs_dim']}]: {e}") from None
+    if not isinstance(got, torch.Tensor) or tuple(got.shape) != (4, meta["action_dim"]):
+        shape = tuple(got.shape) if isinstance(got, torch.Tensor) else type(got).__name__
+        raise ValueError(
+            f"the policy maps observations [batch, {meta['obs_dim']}] to {shape}; expected actions "
+            f"[batch, {meta['action_dim']}] (one tensor)"
+        )
     tmp = out.with_name(f".{out.name}.export-tmp")
     log = io.StringIO()
     try:

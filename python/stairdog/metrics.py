@@ -42,6 +42,15 @@ TAIL_COLUMNS = [
     "perf/non_finite_resets",
 ]
 """CSV columns after the reward terms."""
+FALL_CAUSE_COLUMNS = [
+    "episode/fall_base",
+    "episode/fall_head",
+    "episode/fall_tilt",
+    "episode/fall_wall",
+]
+"""Shares of the ended episodes that fell with the trunk or the head on the terrain, or tilted
+past the limit (one fall can have several causes), and that fell touching a wall. Last in the
+header, so that runs begun before they existed resume with empty cells in their old rows."""
 
 
 LEVEL_COUNTS = ("ended", "success", "fall")
@@ -56,7 +65,7 @@ def level_columns(num_levels: int) -> list[str]:
 
 def csv_columns(reward_terms: list[str], num_levels: int = 0) -> list[str]:
     """The metrics.csv header for an env with these reward terms and curriculum levels."""
-    return BASE_COLUMNS + [f"reward/{t}" for t in reward_terms] + TAIL_COLUMNS + level_columns(num_levels)
+    return BASE_COLUMNS + [f"reward/{t}" for t in reward_terms] + TAIL_COLUMNS + level_columns(num_levels) + FALL_CAUSE_COLUMNS
 
 
 class RolloutStats:

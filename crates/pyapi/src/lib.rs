@@ -309,6 +309,10 @@ fn info_dict<'py>(
         ep.set_item("episode/success", info.success)?;
         ep.set_item("episode/fall", info.fall)?;
         ep.set_item("episode/timeout", info.timeout)?;
+        ep.set_item("episode/fall_base", info.fall_base)?;
+        ep.set_item("episode/fall_head", info.fall_head)?;
+        ep.set_item("episode/fall_tilt", info.fall_tilt)?;
+        ep.set_item("episode/fall_wall", info.fall_wall)?;
     }
     let d = PyDict::new(py);
     d.set_item("episode", ep)?;

@@ -3,7 +3,7 @@
 use crate::bank::{TerrainBank, TerrainSlot};
 use crate::cfg::EnvCfg;
 use crate::curriculum::Outcome;
-use crate::episode::{EndReason, EpisodeAccum, EpisodeEnd, EpisodeStats};
+use crate::episode::{EndReason, EpisodeAccum, EpisodeEnd, EpisodeStats, FallCause};
 use crate::geom::{quat_from_yaw, wrap_angle, yaw_of};
 use crate::obs::build::{ObsInput, write_obs};
 use crate::reward::{RewardCtx, RewardTable};
@@ -401,7 +401,7 @@ impl Env {
     /// A non-finite world: end the episode (not counted), reset, observe.
     fn non_finite_reset(&mut self, sh: &Shared, obs: &mut [f32]) -> StepOut {
         self.non_finite_resets += 1;
-        self.finish(sh, EndReason::NonFinite, 0.0, 0.0);
+        self.finish(sh, EndReason::NonFinite, FallCause::default(), 0.0, 0.0);
         self.final_obs.clear();
         self.final_obs.resize(obs.len(), 0.0);
         self.reset_episode(sh);
@@ -436,8 +436,13 @@ impl Env {
         let thighs = c.thighs.iter().filter(|&&x| x).count() as u32;
         let hard = hips + thighs + c.base as u32 + c.head as u32;
         let tilt_cos = -s.gravity_b[2];
-        let fell = (cfg.task.terminate_on_base_contact && (c.base || c.head))
-            || tilt_cos < cfg.task.max_tilt_rad.cos();
+        let cause = FallCause {
+            base: cfg.task.terminate_on_base_contact && c.base,
+            head: cfg.task.terminate_on_base_contact && c.head,
+            tilt: tilt_cos < cfg.task.max_tilt_rad.cos(),
+            wall: c.wall,
+        };
+        let fell = cause.is_fall();
         let ctx = RewardCtx {
             d_goal_m: d_goal,
             yaw_error_rad: yaw_err,
@@ -460,6 +465,7 @@ impl Env {
             feet_contact: c.feet,
             hard_contacts: hard,
             calf_contacts: c.calves.iter().filter(|&&x| x).count() as u32,
+            foot_force_w_n: c.foot_force_w_n,
             terminated: fell,
         };
         self.prev_d_goal = d_goal;
@@ -481,14 +487,14 @@ impl Env {
         };
         self.times.reward_ns += clock.lap();
         if fell || timeout || stop_success {
-            let reason = if fell {
-                EndReason::Fall
+            let (reason, fall) = if fell {
+                (EndReason::Fall, cause)
             } else if stop_success {
-                EndReason::Success
+                (EndReason::Success, FallCause::default())
             } else {
-                EndReason::TimeOut
+                (EndReason::TimeOut, FallCause::default())
             };
-            self.finish(sh, reason, d_goal, yaw_err.abs());
+            self.finish(sh, reason, fall, d_goal, yaw_err.abs());
             self.write_final_obs(sh, obs.len());
             self.reset_episode(sh);
             self.times.reset_ns += clock.lap();
@@ -498,9 +504,17 @@ impl Env {
         out
     }
 
-    fn finish(&mut self, sh: &Shared, reason: EndReason, pos_error_m: f32, heading_error_rad: f32) {
+    fn finish(
+        &mut self,
+        sh: &Shared,
+        reason: EndReason,
+        fall: FallCause,
+        pos_error_m: f32,
+        heading_error_rad: f32,
+    ) {
         let end = EpisodeEnd {
             reason,
+            fall,
             kind_index: self.kind_index,
             level: self.level,
             end_z: self.state().base_pos[2],

@@ -16,6 +16,27 @@ pub enum EndReason {
     NonFinite,
 }
 
+/// Which fall conditions held on the control step that ended an episode in a fall (several
+/// can at once), and whether any robot part touched a wall then. All false for other endings.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+pub struct FallCause {
+    /// The trunk touched the terrain (with `task.terminate_on_base_contact`).
+    pub base: bool,
+    /// The head touched the terrain (with `task.terminate_on_base_contact`).
+    pub head: bool,
+    /// The base tilted past `task.max_tilt_rad`.
+    pub tilt: bool,
+    /// Some robot part touched a wall piece on that step (a note on the fall, not a cause).
+    pub wall: bool,
+}
+
+impl FallCause {
+    /// Whether any of the three fall conditions holds (the wall flag alone is not a fall).
+    pub fn is_fall(&self) -> bool {
+        self.base || self.head || self.tilt
+    }
+}
+
 /// Running sums of one episode, finalised into [`EpisodeStats`].
 #[derive(Clone, Debug, Default)]
 pub struct EpisodeAccum {
@@ -66,6 +87,7 @@ impl EpisodeAccum {
             kind_index: end.kind_index,
             level: end.level,
             reason: end.reason,
+            fall: end.fall,
             success: self.reached && counts,
             duration_s,
             mean_speed_mps: (self.speed_sum / steps) as f32,
@@ -87,6 +109,8 @@ impl EpisodeAccum {
 pub struct EpisodeEnd {
     /// Why.
     pub reason: EndReason,
+    /// For a fall, which conditions held.
+    pub fall: FallCause,
     /// Terrain type index.
     pub kind_index: usize,
     /// Level index.
@@ -108,6 +132,8 @@ pub struct EpisodeStats {
     pub level: usize,
     /// Why it ended.
     pub reason: EndReason,
+    /// For a fall, which conditions held (all false otherwise).
+    pub fall: FallCause,
     /// Goal reached (position and yaw) and not ended by a fall.
     pub success: bool,
     /// Duration, s.
@@ -133,6 +159,7 @@ mod tests {
     fn end(reason: EndReason, end_z: f32) -> EpisodeEnd {
         EpisodeEnd {
             reason,
+            fall: FallCause::default(),
             kind_index: 0,
             level: 2,
             end_z,
@@ -156,6 +183,28 @@ mod tests {
         assert!((s.mean_power_w - 60.0).abs() < 1e-4);
         assert!((s.term_sums[0] - 50.0).abs() < 1e-3);
         assert!(s.success);
+    }
+
+    #[test]
+    fn a_wall_touch_alone_is_not_a_fall() {
+        let wall = FallCause {
+            wall: true,
+            ..Default::default()
+        };
+        assert!(!wall.is_fall());
+        for cause in [
+            FallCause { base: true, ..wall },
+            FallCause {
+                head: true,
+                ..Default::default()
+            },
+            FallCause {
+                tilt: true,
+                ..Default::default()
+            },
+        ] {
+            assert!(cause.is_fall(), "{cause:?}");
+        }
     }
 
     #[test]

@@ -119,6 +119,7 @@ mod tests {
             kind_index: 0,
             level: 0,
             reason,
+            fall: Default::default(),
             success,
             duration_s: 5.0,
             mean_speed_mps: speed,

@@ -24,6 +24,15 @@ pub struct StepInfo {
     pub fall: f32,
     /// Fraction that timed out.
     pub timeout: f32,
+    /// Fractions that fell with the trunk, the head on the terrain, tilted past the limit (an
+    /// episode can count in several), and that fell touching a wall.
+    pub fall_base: f32,
+    /// See `fall_base`.
+    pub fall_head: f32,
+    /// See `fall_base`.
+    pub fall_tilt: f32,
+    /// See `fall_base`.
+    pub fall_wall: f32,
     /// Mean level over all envs (after this step's promotions).
     pub mean_level: f32,
     /// Envs per level.
@@ -259,6 +268,10 @@ impl VecEnv {
             info.success += ep.success as u32 as f32;
             info.fall += (ep.reason == EndReason::Fall) as u32 as f32;
             info.timeout += (ep.reason == EndReason::TimeOut) as u32 as f32;
+            info.fall_base += ep.fall.base as u32 as f32;
+            info.fall_head += ep.fall.head as u32 as f32;
+            info.fall_tilt += ep.fall.tilt as u32 as f32;
+            info.fall_wall += (ep.fall.is_fall() && ep.fall.wall) as u32 as f32;
         }
         if info.count > 0 {
             let k = 1.0 / info.count as f32;
@@ -267,6 +280,10 @@ impl VecEnv {
             info.success *= k;
             info.fall *= k;
             info.timeout *= k;
+            info.fall_base *= k;
+            info.fall_head *= k;
+            info.fall_tilt *= k;
+            info.fall_wall *= k;
         }
         let mut level_sum = 0usize;
         for e in &self.envs {

@@ -1,6 +1,6 @@
 //! Pins the environment's contract: every terrain type resets and steps with finite values of
 //! the declared shapes; the observation's height samples are the terrain's exact heights; a fall
-//! is a termination and the episode limit a time-out; bad actions are refused with an error that
+//! is a termination, filed under what caused it, and the episode limit a time-out; bad actions are refused with an error that
 //! names them; results do not depend on the thread count; the goal-approach reward telescopes
 //! to the distance covered; the curriculum's progress bar sees how far an episode got.
 
@@ -138,6 +138,14 @@ fn a_fall_terminates_and_the_episode_limit_times_out() {
         if step == 10 {
             assert_eq!(info.count, 3);
             assert!((info.timeout - 1.0).abs() < 1e-6 && info.fall == 0.0);
+            let causes = [
+                info.fall_base,
+                info.fall_head,
+                info.fall_tilt,
+                info.fall_wall,
+            ];
+            assert_eq!(causes, [0.0; 4], "a time-out has no fall cause");
+            assert!(v.finished().all(|e| e.fall == Default::default()));
             assert!((info.length_s - 0.2).abs() < 1e-5);
             // The per-level counts file each ended episode under the level it was played on.
             let mut expected = vec![0u64; info.ended_by_level.len()];
@@ -173,6 +181,9 @@ fn a_fall_terminates_and_the_episode_limit_times_out() {
             let falls = b.term.iter().filter(|&&t| t).count() as u64;
             assert_eq!(info.fall_by_level.iter().sum::<u64>(), falls);
             assert_eq!(info.ended_by_level.iter().sum::<u64>(), info.count as u64);
+            // Every one of them is filed as a tilt fall, which is what ended it.
+            assert!((info.fall_tilt - info.fall).abs() < 1e-6, "{info:?}");
+            assert!(v.finished().all(|e| e.fall.tilt && e.fall.is_fall()));
             fell = true;
             break;
         }

@@ -366,6 +366,7 @@ fn recorder_writes_episodes_in_episode_order_whatever_order_they_finish_in() {
             kind_index: 0,
             level: 0,
             reason: EndReason::TimeOut,
+            fall: Default::default(),
             success: false,
             duration_s: 0.06,
             mean_speed_mps: 0.0,

@@ -71,10 +71,14 @@ impl ContactAccumulator {
                     .get(h)
                     .and_then(|c| ColliderTag::decode(c.user_data))
             };
-            let (robot, terrain) = match (tag(pair.collider1), tag(pair.collider2)) {
-                (Some(ColliderTag::Robot { group, leg }), Some(ColliderTag::Terrain { wall }))
-                | (Some(ColliderTag::Terrain { wall }), Some(ColliderTag::Robot { group, leg })) => {
-                    ((group, leg), wall)
+            // The solver's normal points from collider 1 to collider 2 and pushes 2 along it:
+            // the force on the robot is along it if the robot is collider 2, against it if 1.
+            let (robot, terrain, sign) = match (tag(pair.collider1), tag(pair.collider2)) {
+                (Some(ColliderTag::Robot { group, leg }), Some(ColliderTag::Terrain { wall })) => {
+                    ((group, leg), wall, -1.0)
+                }
+                (Some(ColliderTag::Terrain { wall }), Some(ColliderTag::Robot { group, leg })) => {
+                    ((group, leg), wall, 1.0)
                 }
                 _ => continue,
             };
@@ -85,6 +89,10 @@ impl ContactAccumulator {
             self.sum.group_force_n[group.index()] += force_n;
             if group == LinkGroup::Foot {
                 self.sum.foot_force_n[leg] += force_n;
+                let f = pair.total_impulse() * (sign / dt_s);
+                for (acc, x) in self.sum.foot_force_w_n[leg].iter_mut().zip([f.x, f.y, f.z]) {
+                    *acc += x;
+                }
             }
         }
     }
@@ -94,6 +102,7 @@ impl ContactAccumulator {
         let mut c = self.sum;
         let n = self.steps.max(1) as f32;
         c.foot_force_n = c.foot_force_n.map(|f| f / n);
+        c.foot_force_w_n = c.foot_force_w_n.map(|v| v.map(|f| f / n));
         c.group_force_n = c.group_force_n.map(|f| f / n);
         c
     }

@@ -37,6 +37,10 @@ pub struct Contacts {
     pub wall: bool,
     /// Normal force on each foot, N.
     pub foot_force_n: [f32; 4],
+    /// The same forces as world-frame vectors, the terrain pushing on the foot, N (a foot
+    /// standing on a tread feels one pointing up; one pressed against a riser face, a
+    /// horizontal one).
+    pub foot_force_w_n: [[f32; 3]; 4],
     /// Sum of the normal force magnitudes on all parts of each group (index with
     /// [`LinkGroup::index`]; feet summed over the four legs), N.
     pub group_force_n: [f32; LinkGroup::COUNT],

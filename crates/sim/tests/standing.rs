@@ -94,6 +94,13 @@ fn feet_carry_the_weight() {
         "feet carry {feet_n} N of {weight_n} N"
     );
     assert!((c.group_force_n[LinkGroup::Foot.index()] - feet_n).abs() < 1e-3);
+    // On flat ground the terrain pushes every foot straight up, by the force above.
+    for (v, f) in c.foot_force_w_n.iter().zip(c.foot_force_n) {
+        assert!(
+            (v[2] - f).abs() < 0.01 * f && v[0].hypot(v[1]) < 0.01 * f,
+            "{v:?} against {f} N"
+        );
+    }
     for f in c.foot_force_n {
         assert!(
             f > 0.15 * weight_n,

@@ -43,6 +43,10 @@ pub struct RewardCfg {
     /// caps it at 1 rad/s so one wild joint cannot dominate the return). Must be > 0; `inf`
     /// (the default) is no cap.
     pub joint_vel_excess_cap_rad_s: f32,
+    /// `feet_stumble_count` counts a foot whose horizontal normal force exceeds this many times
+    /// its vertical one (legged_gym's rule: 5, i.e. a contact normal more than ~79 degrees from
+    /// vertical). Must be finite and > 0. Default 5.0.
+    pub stumble_force_ratio: f32,
     /// Term name -> weight (per second). Zero weights are skipped; an unknown name is an error.
     /// Default: the stage-1 table of [`RewardCfg::stage1_weights`].
     pub weights: BTreeMap<String, f32>,
@@ -91,6 +95,7 @@ impl Default for RewardCfg {
             clip_negative_total: true,
             unclipped_terms: vec!["termination".to_string()],
             joint_vel_excess_cap_rad_s: f32::INFINITY,
+            stumble_force_ratio: 5.0,
             weights: Self::stage1_weights(),
         }
     }

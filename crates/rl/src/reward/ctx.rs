@@ -47,6 +47,8 @@ pub struct RewardCtx {
     pub hard_contacts: u32,
     /// Number of calves touching the terrain.
     pub calf_contacts: u32,
+    /// The terrain's normal force on each foot, world frame, N (zero for a foot in the air).
+    pub foot_force_w_n: [[f32; 3]; 4],
     /// The episode ends in a fall at this step.
     pub terminated: bool,
 }

@@ -33,6 +33,7 @@ pub const TERMS: &[(&str, TermFn)] = &[
     ("joint_acc_l2", joint_acc_l2),
     ("collision_hard_count", collision_hard_count),
     ("collision_calf_count", collision_calf_count),
+    ("feet_stumble_count", feet_stumble_count),
     ("flying_all_feet", flying_all_feet),
     ("feet_air_count", feet_air_count),
     ("action_rate_at_goal_l2", action_rate_at_goal_l2),
@@ -58,6 +59,12 @@ impl RewardTable {
             return Err(ConfigError::Invalid(format!(
                 "reward.approach_max_mps = {} must be finite and >= 0",
                 cfg.approach_max_mps
+            )));
+        }
+        if !(cfg.stumble_force_ratio.is_finite() && cfg.stumble_force_ratio > 0.0) {
+            return Err(ConfigError::Invalid(format!(
+                "reward.stumble_force_ratio = {} must be finite and > 0",
+                cfg.stumble_force_ratio
             )));
         }
         let cap = cfg.joint_vel_excess_cap_rad_s;

@@ -116,6 +116,19 @@ pub fn collision_calf_count(c: &RewardCtx, _: &RewardCfg) -> f32 {
     c.calf_contacts as f32
 }
 
+/// Stumbling (ours, legged_gym's `feet_stumble` rule, per foot): the number of feet whose
+/// normal force from the terrain is more than `stumble_force_ratio` times more horizontal than
+/// vertical, i.e. feet pushing against a riser face instead of standing on a tread.
+pub fn feet_stumble_count(c: &RewardCtx, p: &RewardCfg) -> f32 {
+    c.foot_force_w_n
+        .iter()
+        .filter(|f| {
+            let xy = f[0].hypot(f[1]);
+            xy > 0.0 && xy > p.stumble_force_ratio * f[2].abs()
+        })
+        .count() as f32
+}
+
 /// Flying gait: 1 when all four feet are off the ground.
 pub fn flying_all_feet(c: &RewardCtx, _: &RewardCfg) -> f32 {
     if c.feet_contact.iter().all(|&f| !f) {

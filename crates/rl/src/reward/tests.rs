@@ -124,6 +124,34 @@ fn gait_and_contact_terms_count_links() {
 }
 
 #[test]
+fn a_foot_pushing_on_a_riser_face_is_a_stumble_and_one_on_a_tread_is_not() {
+    let mut c = ctx();
+    close(feet_stumble_count(&c, &cfg()), 0.0); // all feet in the air: no force
+    c.foot_force_w_n = [
+        [0.0, 0.0, 40.0],  // standing on a tread
+        [30.0, 0.0, 2.0],  // against a riser face: 15x more horizontal than vertical
+        [-3.0, 4.0, 1.0],  // 5 N sideways against 1 N up: at the ratio, not past it
+        [20.0, 0.0, 10.0], // on a step's nosing: a diagonal normal, not a stumble
+    ];
+    close(feet_stumble_count(&c, &cfg()), 1.0);
+    c.foot_force_w_n[2] = [-3.0, 4.1, -1.0]; // just past it (the sign of the vertical part is ignored)
+    close(feet_stumble_count(&c, &cfg()), 2.0);
+    let lax = RewardCfg {
+        stumble_force_ratio: 1.0,
+        ..cfg()
+    };
+    close(feet_stumble_count(&c, &lax), 3.0);
+    for bad in [0.0, -1.0, f32::NAN, f32::INFINITY] {
+        let p = RewardCfg {
+            stumble_force_ratio: bad,
+            ..cfg()
+        };
+        let e = RewardTable::new(&p).unwrap_err().to_string();
+        assert!(e.contains("stumble_force_ratio"), "{e}");
+    }
+}
+
+#[test]
 fn goal_action_rate_only_inside_goal_region() {
     let mut c = ctx();
     c.action[0] = 1.0;

@@ -487,12 +487,10 @@ impl Env {
         };
         self.times.reward_ns += clock.lap();
         if fell || timeout || stop_success {
-            let (reason, fall) = if fell {
-                (EndReason::Fall, cause)
-            } else if stop_success {
-                (EndReason::Success, FallCause::default())
-            } else {
-                (EndReason::TimeOut, FallCause::default())
+            let (reason, fall) = match (fell, stop_success) {
+                (true, _) => (EndReason::Fall, cause),
+                (false, true) => (EndReason::Success, FallCause::default()),
+                (false, false) => (EndReason::TimeOut, FallCause::default()),
             };
             self.finish(sh, reason, fall, d_goal, yaw_err.abs());
             self.write_final_obs(sh, obs.len());

@@ -271,7 +271,7 @@ impl VecEnv {
             info.fall_base += ep.fall.base as u32 as f32;
             info.fall_head += ep.fall.head as u32 as f32;
             info.fall_tilt += ep.fall.tilt as u32 as f32;
-            info.fall_wall += (ep.fall.is_fall() && ep.fall.wall) as u32 as f32;
+            info.fall_wall += ep.fall.wall as u32 as f32; // all false unless it fell
         }
         if info.count > 0 {
             let k = 1.0 / info.count as f32;

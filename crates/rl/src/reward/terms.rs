@@ -122,10 +122,7 @@ pub fn collision_calf_count(c: &RewardCtx, _: &RewardCfg) -> f32 {
 pub fn feet_stumble_count(c: &RewardCtx, p: &RewardCfg) -> f32 {
     c.foot_force_w_n
         .iter()
-        .filter(|f| {
-            let xy = f[0].hypot(f[1]);
-            xy > 0.0 && xy > p.stumble_force_ratio * f[2].abs()
-        })
+        .filter(|f| f[0].hypot(f[1]) > p.stumble_force_ratio * f[2].abs())
         .count() as f32
 }
 

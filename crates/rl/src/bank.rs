@@ -4,7 +4,7 @@
 use crate::cfg::EnvCfg;
 use crate::error::EnvError;
 use stairdog_sim::TerrainShapes;
-use stairdog_terrain::{LevelSpec, Terrain, TerrainKind, generate};
+use stairdog_terrain::{LevelSpec, Terrain, TerrainCfg, TerrainKind, TurnChoice, generate};
 use std::sync::Arc;
 
 /// One terrain instance: its geometry and its simulator shapes.
@@ -38,6 +38,7 @@ impl TerrainBank {
             &levels,
             cfg.task.variants_per_level,
             seed,
+            cfg.task.balance_turns,
         )
     }
 
@@ -49,7 +50,7 @@ impl TerrainBank {
         variants: usize,
         seed: u64,
     ) -> Result<Self, EnvError> {
-        Self::build(cfg, &[kind], &[spec], variants, seed)
+        Self::build(cfg, &[kind], &[spec], variants, seed, false)
     }
 
     fn build(
@@ -58,7 +59,12 @@ impl TerrainBank {
         levels: &[LevelSpec],
         variants: usize,
         seed: u64,
+        balance_turns: bool,
     ) -> Result<Self, EnvError> {
+        let sided = [
+            with_random_turns_as(&cfg.terrain, TurnChoice::Left),
+            with_random_turns_as(&cfg.terrain, TurnChoice::Right),
+        ];
         let mut slots = Vec::with_capacity(kinds.len());
         for (ki, &kind) in kinds.iter().enumerate() {
             let mut per_level = Vec::with_capacity(levels.len());
@@ -66,7 +72,12 @@ impl TerrainBank {
                 let mut per_variant = Vec::with_capacity(variants);
                 for v in 0..variants {
                     let s = seed_for(seed, ki, li, v);
-                    let terrain = generate(kind, spec, &cfg.terrain, s)
+                    let tcfg = if balance_turns {
+                        &sided[v % 2]
+                    } else {
+                        &cfg.terrain
+                    };
+                    let terrain = generate(kind, spec, tcfg, s)
                         .map_err(|e| EnvError::Terrain(format!("{kind} {spec:?}: {e}")))?;
                     let shapes = TerrainShapes::new(&terrain.pieces)
                         .map_err(|e| EnvError::Sim(e.to_string()))?;
@@ -112,6 +123,24 @@ impl TerrainBank {
     }
 }
 
+/// `cfg` with every `random` L-shaped and spiral turn (training rows and test rows) fixed to
+/// `side`; fixed turns are kept.
+fn with_random_turns_as(cfg: &TerrainCfg, side: TurnChoice) -> TerrainCfg {
+    let mut c = cfg.clone();
+    let fix = |t: &mut TurnChoice| {
+        if *t == TurnChoice::Random {
+            *t = side;
+        }
+    };
+    fix(&mut c.lshaped.easy.turn);
+    fix(&mut c.lshaped.hard.turn);
+    c.lshaped.test.iter_mut().for_each(|l| fix(&mut l.turn));
+    fix(&mut c.spiral.easy.turn);
+    fix(&mut c.spiral.hard.turn);
+    c.spiral.test.iter_mut().for_each(|l| fix(&mut l.turn));
+    c
+}
+
 /// A distinct, reproducible seed per (run seed, kind, level, variant).
 fn seed_for(seed: u64, kind: usize, level: usize, variant: usize) -> u64 {
     let mut h = seed ^ 0x9E37_79B9_7F4A_7C15;
@@ -120,4 +149,74 @@ fn seed_for(seed: u64, kind: usize, level: usize, variant: usize) -> u64 {
         h ^= h >> 31;
     }
     h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use stairdog_terrain::Turn;
+
+    fn turns(bank: &TerrainBank, kind: usize, level: usize) -> Vec<Turn> {
+        (0..bank.num_variants())
+            .map(|v| bank.get(kind, level, v).terrain.params.turn().unwrap())
+            .collect()
+    }
+
+    fn cfg(balance: bool) -> EnvCfg {
+        let mut cfg = EnvCfg::default();
+        cfg.task.terrains = vec![TerrainKind::LShaped, TerrainKind::Spiral];
+        cfg.task.balance_turns = balance;
+        cfg
+    }
+
+    #[test]
+    fn balanced_turns_give_every_level_both_senses_half_and_half() {
+        let bank = TerrainBank::training(&cfg(true), 0).unwrap();
+        for kind in 0..2 {
+            for level in 0..bank.num_levels() {
+                let t = turns(&bank, kind, level);
+                let left = t.iter().filter(|&&x| x == Turn::Left).count();
+                assert_eq!(2 * left, t.len(), "kind {kind} level {level}: {t:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn seed_drawn_turns_leave_some_level_one_sided_and_balance_changes_only_the_turn() {
+        let coin = TerrainBank::training(&cfg(false), 0).unwrap();
+        let one_sided = (0..2)
+            .flat_map(|k| (0..coin.num_levels()).map(move |l| (k, l)))
+            .filter(|&(k, l)| {
+                let t = turns(&coin, k, l);
+                t.iter().all(|&x| x == t[0])
+            })
+            .count();
+        assert!(one_sided > 0, "seed 0 has no one-sided level to fix");
+        let fair = TerrainBank::training(&cfg(true), 0).unwrap();
+        for k in 0..2 {
+            for l in 0..coin.num_levels() {
+                for v in 0..coin.num_variants() {
+                    let (a, b) = (
+                        &coin.get(k, l, v).terrain.params,
+                        &fair.get(k, l, v).terrain.params,
+                    );
+                    assert_eq!(
+                        (a.riser_m, a.tread_m, a.width_m, a.steps),
+                        (b.riser_m, b.tread_m, b.width_m, b.steps)
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn balanced_turns_refuse_an_odd_variant_count() {
+        let mut c = cfg(true);
+        c.task.variants_per_level = 3;
+        let err = c.validate().unwrap_err().to_string();
+        assert!(
+            err.contains("task.variants_per_level") && err.contains("balance_turns"),
+            "{err}"
+        );
+    }
 }

@@ -80,6 +80,12 @@ impl EnvCfg {
         positive("task.max_tilt_rad", t.max_tilt_rad)?;
         non_negative("task.spawn_clearance_m", t.spawn_clearance_m)?;
         count("task.variants_per_level", t.variants_per_level, 64)?;
+        require(
+            !t.balance_turns || t.variants_per_level % 2 == 0,
+            "task.variants_per_level",
+            t.variants_per_level as f32,
+            "must be even when task.balance_turns is on (half left, half right)",
+        )?;
         positive("action.scale", self.action.scale)?;
         positive("action.clip", self.action.clip)?;
         let o = &self.obs;
@@ -182,6 +188,12 @@ pub struct TaskCfg {
     pub terminate_on_base_contact: bool,
     /// Distinct terrain instances (seeds) generated per level and type. Default 4.
     pub variants_per_level: usize,
+    /// Ours: L-shaped and spiral levels whose turn is `random` get both senses by construction,
+    /// left on even variants and right on odd ones, instead of one coin per variant (with 4
+    /// variants a level, a coin gives a level a single sense one time in eight). Needs an even
+    /// `variants_per_level`; fixed turns and the other kinds are unaffected. Default false (the
+    /// runs before it drew the turn from each variant's seed).
+    pub balance_turns: bool,
     /// Clearance of the lowest foot above the terrain at reset, m. Default 0.02.
     pub spawn_clearance_m: f32,
     /// Training only: each env's first episode times out after a random number of steps
@@ -201,6 +213,7 @@ impl Default for TaskCfg {
             max_tilt_rad: 1.0,
             terminate_on_base_contact: true,
             variants_per_level: 4,
+            balance_turns: false,
             spawn_clearance_m: 0.02,
             random_first_episode_length: true,
         }

@@ -42,6 +42,10 @@ def test_results_files_and_table(tmp_path_factory):
     assert doc["policies"][0]["name"] == "untrained"
     _, eps = read_csv(out / "episodes.csv")
     assert len(eps) == 12
+    for e in eps:  # a fall names its conditions; nothing else has a fall cause
+        causes = set(e["fall_cause"].split("+")) - {""}
+        assert causes <= {"base", "head", "tilt", "wall"}, e
+        assert bool(causes - {"wall"}) == (e["end_reason"] == "fall"), e
     stdout = (out.parent / "stdout.txt").read_text()
     assert "| terrain | level |" in stdout and "| spiral | 6 |" in stdout
 

@@ -97,6 +97,24 @@ def test_the_robot_stands_in_mujoco_on_the_default_pose() -> None:
     assert float(np.abs(s["lin_vel_w"]).max()) < 0.02
 
 
+def test_a_control_step_reports_the_state_it_ends_in_not_the_one_before_its_last_mujoco_step() -> None:
+    c = cell("straight", 2)
+    robot = sim2sim.MujocoRobot(sim2sim.Scene(c, 0, OPTS))
+    robot.place(c.state(0))
+    targets = c.targets(np.linspace(-0.8, 0.8, 12, dtype=np.float32))
+    for _ in range(5):  # joints swinging: feet and base moving
+        s = robot.control_step(c, targets)
+    fresh = sim2sim.MujocoRobot(robot.scene)
+    fresh.data.qpos[:] = robot.data.qpos
+    fresh.data.qvel[:] = robot.data.qvel
+    mujoco.mj_forward(robot.scene.model, fresh.data)
+    want = fresh.read()
+    assert float(np.abs(s["qd"]).max()) > 1.0, "the legs move"
+    for key in ("base_pos", "foot_pos", "lin_vel_w", "ang_vel_w"):
+        np.testing.assert_allclose(s[key], want[key], atol=1e-6, err_msg=key)
+    np.testing.assert_allclose(robot.body_poses(), fresh.body_poses(), atol=1e-6)
+
+
 def test_a_short_cell_runs_end_to_end_and_writes_evals_reports(tmp_path: Path) -> None:
     c = cell("straight", 2, episodes=2, episode_s=1.0)
     done: list[int] = []
@@ -148,3 +166,44 @@ def test_timestep_must_divide_the_control_step() -> None:
     with pytest.raises(ValueError, match="does not divide"):
         sim2sim.PhysicsOptions(timestep_s=0.003).substeps(0.02)
     assert sim2sim.PhysicsOptions(timestep_s=0.001).substeps(0.02) == 20
+
+
+def test_a_recorded_cell_replays_mujocos_own_trajectory_with_evals_topics(tmp_path: Path) -> None:
+    pytest.importorskip("mcap", reason="reading MCAP needs the analysis extra")
+    from stairdog.analysis.mcap_read import read_episodes
+
+    c = cell("straight", 2, episodes=2, episode_s=1.0)
+    path = tmp_path / "mcap" / "straight_L2.mcap"
+    c.record(str(path), 2)
+    with pytest.raises(ValueError, match="already recording"):
+        c.record(str(path), 1)
+    policy = _native.OnnxPolicy(str(POLICY))
+    base: dict[int, list[np.ndarray]] = {}
+    for i in range(c.num_envs):
+        while c.remaining(i) > 0:
+            g = c.episode_index(i)
+            robot = sim2sim.MujocoRobot(sim2sim.Scene(c, i, OPTS))
+            robot.place(c.state(i))
+            base[g] = [c.state(i)["base_pos"]]
+            obs = c.observe(i)
+            while True:
+                a = np.ascontiguousarray(policy.act(obs[None].astype(np.float32))[0])
+                s = robot.control_step(c, c.targets(a))
+                assert c.records(i)
+                with pytest.raises(ValueError, match="body poses"):
+                    c.step(i, a, s)
+                s["bodies"] = robot.body_poses()
+                obs, _, terminated, truncated, _ = c.step(i, a, s)
+                if terminated or truncated:
+                    break
+                base[g].append(s["base_pos"])
+    c.finish()
+    assert c.recording == path and path.exists()
+    episodes = read_episodes(path)
+    assert len(episodes) == 2
+    for g, ep in enumerate(episodes):
+        assert (ep.terrain, ep.level) == ("straight", 2) and len(ep.steps) > 0
+        got, want = np.array(ep.base_xyz), np.array(base[g])
+        assert got.shape == want.shape and len(want) > 10, (got.shape, want.shape)
+        np.testing.assert_allclose(got, want, atol=1e-6)
+        assert np.abs(want[-1] - want[0]).max() > 0.01, "the robot moved in MuJoCo"

@@ -3,6 +3,7 @@
     python -m stairdog.sim2sim [--policy FILE.onnx] [--terrain straight,lshaped,spiral]
         [--levels 1-6] [--episodes 50] [--seed 0] [--timestep 0.002]
         [--integrator implicitfast] [--cone elliptic] [--out results/sim2sim] [--compare DIR]
+        [--record K] [--with-rapier]
 
 Only the physics changes. The cells, terrains, episode starts and goals, the observation, the
 end rules (fall, time-out, goal reached) and the six metrics are `eval`'s own, from the Rust
@@ -12,6 +13,10 @@ hulls as MuJoCo meshes) with the policy's PD law and DC-motor torque-speed clip 
 actuator, called every MuJoCo step), and the resulting state goes back to the Rust env for the
 observation, reward, end rules and statistics. `--compare DIR` puts the results next to an
 `eval` result (its metrics.csv) with each side's 95 % interval and the difference.
+`--record K` writes each cell's first K episodes to `OUT/mcap/<type>_L<level>.mcap` with
+`eval --record`'s topics and MuJoCo's body poses (with `--with-rapier`, eval's own recordings of
+the same episodes go to `OUT/rapier/<type>/mcap/`), so the two replays open side by side in
+Foxglove.
 
 Without `--policy`, each stair type gets what `eval` gives it: `policies/stage2_<type>.onnx`
 where it exists, else `policies/stage1_pyramid.onnx`. Needs `pip install 'stairdog[bench]'`
@@ -90,6 +95,7 @@ class Scene:
         self.vadr = np.array([self.model.joint(n).dofadr[0] for n in names])
         self.act = np.array([self.model.actuator(n).id for n in names])
         self.base = self.model.body("base").id
+        self.bodies = np.array([self.model.body(n).id for n in cell.body_names])
         self.substeps = opts.substeps(cell.step_dt)
         self.control_dt = float(cell.step_dt)
 
@@ -119,8 +125,25 @@ class MujocoRobot:
         d.qvel[sc.vadr] = state["qd"]
         mj.mj_forward(m, d)
 
+    def body_poses(self) -> np.ndarray:
+        """float32 [bodies, 7]: world position and x-y-z-w orientation of each body frame of
+        `Sim2SimCell.body_names` (what a recorded step carries)."""
+        d, ids = self.data, self.scene.bodies
+        q = d.xquat[ids]
+        return np.concatenate([d.xpos[ids], q[:, 1:4], q[:, 0:1]], axis=1).astype(np.float32)
+
+    def refresh(self) -> None:
+        """Bring the body frames, geom positions and body velocities up to the current qpos and
+        qvel: `mj_step` computes them before it integrates, so after a step they are one MuJoCo
+        step old (2 ms: 1-3 mm of base and foot position while walking)."""
+        sc, d = self.scene, self.data
+        sc.mujoco.mj_kinematics(sc.model, d)
+        sc.mujoco.mj_comPos(sc.model, d)
+        sc.mujoco.mj_comVel(sc.model, d)
+
     def read(self) -> dict[str, Any]:
-        """The base pose, velocities (world frame, of the base frame origin), joints and feet."""
+        """The base pose, velocities (world frame, of the base frame origin), joints and feet,
+        all of the current state (`control_step` refreshes the frames after its last step)."""
         sc, d = self.scene, self.data
         mj = sc.mujoco
         vel = np.zeros(6)
@@ -171,6 +194,7 @@ class MujocoRobot:
                 touched[g.group[r], max(g.leg[r], 0)] = True
                 wall |= bool(g.wall[t])
         k = float(sc.substeps)
+        self.refresh()
         s = self.read()
         if not finite:
             s["base_pos"] = np.full(3, np.nan, dtype=np.float32)
@@ -267,6 +291,8 @@ def run_cell(policy: Any, cell: Any, opts: PhysicsOptions, progress: Any = None)
         for row, i in enumerate(active):
             a = np.ascontiguousarray(actions[row])
             state = robots[i].control_step(cell, cell.targets(a))
+            if cell.records(i):
+                state["bodies"] = robots[i].body_poses()
             obs[i], _reward, terminated, truncated, episode = cell.step(i, a, state)
             if episode is not None and progress is not None:
                 progress()
@@ -328,6 +354,7 @@ def run_rapier(used: dict[str, str], levels: list[int], args: argparse.Namespace
         _native.evaluate(
             policy, [terrain], levels, episodes=args.episodes, seed=args.seed, threads=1,
             episode_s=args.episode_s, fallback_config=args.fallback_config, sets=args.sets, out=str(part),
+            record=args.record,
         )
         header = (part / "metrics.csv").read_text().splitlines()[0]
         rows.update(read_metrics(part / "metrics.csv"))
@@ -358,11 +385,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", default="results/sim2sim", help="output folder (default results/sim2sim)")
     ap.add_argument("--compare", help="an eval output folder (its metrics.csv) to compare with")
     ap.add_argument(
+        "--record", type=int, default=0, metavar="K",
+        help="record each cell's first K episodes to OUT/mcap/<type>_L<level>.mcap (default 0: none)",
+    )
+    ap.add_argument(
         "--with-rapier",
         action="store_true",
         help="also run eval's own protocol (Rapier) on the same cells into OUT/rapier and compare with it",
     )
     args = ap.parse_args(argv)
+    if args.record < 0:
+        ap.error(f"--record {args.record}: must be >= 0")
 
     mujoco = import_mujoco()
     from stairdog import _native
@@ -395,6 +428,8 @@ def main(argv: list[str] | None = None) -> int:
                 str(path), terrain, level, episodes=args.episodes, seed=args.seed, episode_s=args.episode_s,
                 fallback_config=args.fallback_config, sets=args.sets,
             )
+            if args.record > 0:
+                cell.record(str(out / "mcap" / f"{terrain}_L{level}.mcap"), args.record)
             t0 = time.perf_counter()
             result = json.loads(run_cell(policy, cell, opts))
             print(

@@ -6,7 +6,7 @@ use pyo3::exceptions::{PyIndexError, PyKeyError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use stairdog_rl::eval::{self, CellResult, EvalCfg, EvalError, ExternalCell, report};
-use stairdog_sim::{RobotModel, RobotState};
+use stairdog_sim::{NUM_BODIES, Pose, RobotModel, RobotState};
 use stairdog_terrain::{PieceShape, Surface};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -114,6 +114,24 @@ fn robot_state(d: &Bound<'_, PyDict>) -> PyResult<RobotState> {
     Ok(s)
 }
 
+/// The optional "bodies" of a step's state dict: float32 [NUM_BODIES, 7], each row a body's
+/// world position (x, y, z, m) and orientation (x, y, z, w), in `body_names` order.
+fn body_poses(d: &Bound<'_, PyDict>) -> PyResult<Option<[Pose; NUM_BODIES]>> {
+    let Some(v) = d.get_item("bodies")? else {
+        return Ok(None);
+    };
+    let a = typed::<f32>(&v, "state[\"bodies\"]", "float32", &[NUM_BODIES, 7])?;
+    let ro = a.readonly();
+    let x = ro.as_slice()?;
+    Ok(Some(std::array::from_fn(|b| {
+        let r = &x[7 * b..7 * b + 7];
+        Pose {
+            translation: [r[0], r[1], r[2]],
+            rotation: [r[3], r[4], r[5], r[6]],
+        }
+    })))
+}
+
 fn state_dict<'py>(py: Python<'py>, s: &RobotState) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("base_pos", PyArray1::from_slice(py, &s.base_pos))?;
@@ -209,6 +227,12 @@ impl Sim2SimCell {
     #[getter]
     fn urdf_text(&self) -> String {
         self.model.urdf_text().to_string()
+    }
+    /// The simulated bodies (URDF links owning a body frame), in the order of a step's
+    /// "bodies" rows; base first.
+    #[getter]
+    fn body_names(&self) -> Vec<String> {
+        self.model.links().iter().map(|l| l.name.clone()).collect()
     }
     #[getter]
     fn joint_names(&self) -> Vec<String> {
@@ -348,9 +372,11 @@ impl Sim2SimCell {
     /// One control step of env `i` with `action` float32 [12], `state` the robot after it
     /// (a dict of float32 arrays: base_pos 3, base_quat 4 (x, y, z, w), lin_vel_w 3,
     /// ang_vel_w 3 (world frame), q, qd, tau, qdd 12, foot_pos 12 (4 x xyz); bool [4] feet,
-    /// calves, thighs, hips; bools base, head, wall; floats power_w, abs_power_w, tau_sq).
+    /// calves, thighs, hips; bools base, head, wall; floats power_w, abs_power_w, tau_sq; and
+    /// while recorded, bodies [NUM_BODIES, 7]: position and x-y-z-w orientation per body).
     /// Returns (next observation, reward, terminated, truncated, episode): episode is None
-    /// unless a counted episode ended, else a dict of its statistics; after an end the
+    /// unless a counted episode ended, else a dict of its statistics ("fall_cause" as in
+    /// episodes.csv: `base+tilt`, empty unless a fall); after an end the
     /// observation and `state(i)` are the next episode's spawn.
     #[allow(clippy::type_complexity)]
     fn step<'py>(
@@ -370,10 +396,11 @@ impl Sim2SimCell {
         let a = typed::<f32>(action, "action", "float32", &[12])?;
         let a: Vec<f32> = a.readonly().as_slice()?.to_vec();
         let s = robot_state(state)?;
+        let bodies = body_poses(state)?;
         let mut obs = vec![0.0f32; self.obs_dim];
         let (out, ended) = self
             .cell_mut()?
-            .step(i, &a, s, &mut obs)
+            .step(i, &a, s, bodies.as_ref(), &mut obs)
             .map_err(|e| match e {
                 // The caller's action, so a bad argument (eval itself treats it as a failure
                 // met while running: there the policy made it).
@@ -389,6 +416,7 @@ impl Sim2SimCell {
                 d.set_item("pos_error_m", st.pos_error_m)?;
                 d.set_item("heading_error_rad", st.heading_error_rad)?;
                 d.set_item("mean_power_w", st.mean_power_w)?;
+                d.set_item("fall_cause", st.fall.label())?;
                 Some(d)
             }
             None => None,
@@ -400,6 +428,22 @@ impl Sim2SimCell {
             out.truncated,
             ep,
         ))
+    }
+    /// Record the cell's first `episodes` episodes to the MCAP file `path` (`eval --record`'s
+    /// topics); before the first step. While env `i`'s episode is recorded (`records(i)`),
+    /// its step states need "bodies".
+    fn record(&mut self, path: PathBuf, episodes: usize) -> PyResult<()> {
+        self.cell_mut()?.record(path, episodes).map_err(eval_err)
+    }
+    /// Whether env `i`'s current episode is recorded.
+    fn records(&self, i: usize) -> PyResult<bool> {
+        let i = self.env_index(i)?;
+        Ok(self.cell()?.records(i))
+    }
+    /// Path of the finished cell's recording, if it recorded.
+    #[getter]
+    fn recording(&self) -> Option<PathBuf> {
+        self.result.as_ref().and_then(|r| r.recording.clone())
     }
     /// Whether every env has run its share.
     fn is_done(&self) -> PyResult<bool> {

@@ -35,6 +35,21 @@ impl FallCause {
     pub fn is_fall(&self) -> bool {
         self.base || self.head || self.tilt
     }
+
+    /// The conditions that held, `+`-joined in the order base, head, tilt, then `wall` if a
+    /// wall was touched (`base+tilt`, `head+wall`); empty when none did.
+    pub fn label(&self) -> String {
+        [
+            (self.base, "base"),
+            (self.head, "head"),
+            (self.tilt, "tilt"),
+            (self.wall, "wall"),
+        ]
+        .into_iter()
+        .filter_map(|(on, name)| on.then_some(name))
+        .collect::<Vec<_>>()
+        .join("+")
+    }
 }
 
 /// Running sums of one episode, finalised into [`EpisodeStats`].
@@ -205,6 +220,24 @@ mod tests {
         ] {
             assert!(cause.is_fall(), "{cause:?}");
         }
+    }
+
+    #[test]
+    fn a_fall_label_names_every_condition_that_held_in_a_fixed_order() {
+        assert_eq!(FallCause::default().label(), "");
+        let all = FallCause {
+            base: true,
+            head: true,
+            tilt: true,
+            wall: true,
+        };
+        assert_eq!(all.label(), "base+head+tilt+wall");
+        let tilt_wall = FallCause {
+            tilt: true,
+            wall: true,
+            ..Default::default()
+        };
+        assert_eq!(tilt_wall.label(), "tilt+wall");
     }
 
     #[test]

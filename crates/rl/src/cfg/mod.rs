@@ -81,7 +81,7 @@ impl EnvCfg {
         non_negative("task.spawn_clearance_m", t.spawn_clearance_m)?;
         count("task.variants_per_level", t.variants_per_level, 64)?;
         require(
-            !t.balance_turns || t.variants_per_level % 2 == 0,
+            !t.balance_turns || t.variants_per_level.is_multiple_of(2),
             "task.variants_per_level",
             t.variants_per_level as f32,
             "must be even when task.balance_turns is on (half left, half right)",

@@ -13,8 +13,10 @@ use super::select::LoadedPolicy;
 use crate::env::{Env, Shared, StepOut, joint_targets};
 use crate::episode::{EndReason, EpisodeStats};
 use crate::metrics::LevelMetrics;
-use stairdog_sim::{Actuator, RobotModel, RobotState};
+use crate::record::{Event, Frame, RecordMeta, Recorder};
+use stairdog_sim::{Actuator, NUM_BODIES, Pose, RobotModel, RobotState};
 use stairdog_terrain::TerrainKind;
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -22,7 +24,11 @@ use std::time::Instant;
 pub struct ExternalCell {
     setup: CellSetup,
     actuator: Actuator,
+    model: Arc<RobotModel>,
     policy_name: String,
+    policy_path: String,
+    /// The evaluation seed.
+    seed: u64,
     kind: TerrainKind,
     level: usize,
     episodes: usize,
@@ -32,6 +38,10 @@ pub struct ExternalCell {
     env_steps: u64,
     non_finite: usize,
     started: Instant,
+    /// The MCAP recording of the first episodes, once [`ExternalCell::record`] started it.
+    recorder: Option<Recorder>,
+    /// Control steps of each env's current episode.
+    ep_steps: Vec<u32>,
 }
 
 impl ExternalCell {
@@ -54,7 +64,10 @@ impl ExternalCell {
         Ok(ExternalCell {
             setup,
             actuator,
+            model: model.clone(),
             policy_name: policy.name.clone(),
+            policy_path: policy.policy.path().display().to_string(),
+            seed: eval.seed,
             kind,
             level,
             episodes: eval.episodes,
@@ -63,7 +76,60 @@ impl ExternalCell {
             env_steps: 0,
             non_finite: 0,
             started: Instant::now(),
+            recorder: None,
+            ep_steps: vec![0; n],
         })
+    }
+
+    /// Record the cell's first `episodes` episodes (in episode order, as `eval --record`) to the
+    /// MCAP file `path`, with `eval`'s topics. Spawn states come from the env's own world (the
+    /// caller's simulator is placed there); every later frame needs the caller's body poses
+    /// (see [`ExternalCell::step`]). Only before the first step.
+    pub fn record(&mut self, path: PathBuf, episodes: usize) -> Result<(), EvalError> {
+        if self.recorder.is_some() {
+            return Err(EvalError::Settings("the cell is already recording".into()));
+        }
+        if self.env_steps > 0 {
+            return Err(EvalError::Settings(
+                "a recording must start before the cell's first step".into(),
+            ));
+        }
+        if episodes == 0 {
+            return Err(EvalError::Settings(
+                "a recording needs at least one episode".into(),
+            ));
+        }
+        let sh = &self.setup.sh;
+        let r = Recorder::start(RecordMeta {
+            path,
+            terrain: self.kind,
+            level: self.level,
+            riser_m: self.setup.riser_m,
+            policy: self.policy_path.clone(),
+            seed: self.seed,
+            episodes: episodes.min(self.episodes),
+            step_dt_s: sh.cfg.step_dt_s(),
+            goal_pos_tolerance_m: sh.cfg.task.goal_pos_tolerance_m,
+            goal_yaw_tolerance_rad: sh.cfg.task.goal_yaw_tolerance_rad,
+            term_names: sh.rewards.names().to_vec(),
+            model: self.model.clone(),
+        })
+        .map_err(EvalError::Record)?;
+        for i in 0..self.num_envs() {
+            let g = self.episode_index(i);
+            if self.remaining(i) > 0 && r.wants(g) {
+                r.send(start_event(&self.setup.envs[i], g));
+            }
+        }
+        self.recorder = Some(r);
+        Ok(())
+    }
+
+    /// Whether env `i`'s current episode is being recorded (its steps need body poses).
+    pub fn records(&self, i: usize) -> bool {
+        self.recorder
+            .as_ref()
+            .is_some_and(|r| r.wants(self.episode_index(i)))
     }
 
     /// Envs of the cell (each runs a fixed share of the episodes).
@@ -119,15 +185,18 @@ impl ExternalCell {
     }
 
     /// One control step of env `i`: `state` is its robot after `action` was applied for a
-    /// control step by the caller's simulator. Writes the next observation (of the next
-    /// episode's spawn when this one ended) and returns the step's outputs and, when an
-    /// episode that counts ended, its statistics. A non-finite state restarts the episode
-    /// (not counted, as in `eval`); more non-finite restarts than episodes is an error.
+    /// control step by the caller's simulator, `bodies` the world poses of its bodies in
+    /// `RobotModel::links()` order (needed while the episode is recorded, else unused).
+    /// Writes the next observation (of the next episode's spawn when this one ended) and
+    /// returns the step's outputs and, when an episode that counts ended, its statistics. A
+    /// non-finite state restarts the episode (not counted, as in `eval`); more non-finite
+    /// restarts than episodes is an error.
     pub fn step(
         &mut self,
         i: usize,
         action: &[f32],
         state: RobotState,
+        bodies: Option<&[Pose; NUM_BODIES]>,
         obs: &mut [f32],
     ) -> Result<(StepOut, Option<EpisodeStats>), EvalError> {
         if self.remaining(i) == 0 {
@@ -145,13 +214,38 @@ impl ExternalCell {
                 level: self.level,
             });
         }
+        let g = self.episode_index(i);
+        let recorded = self.recorder.as_ref().is_some_and(|r| r.wants(g));
+        if recorded && bodies.is_none() && state.is_finite() && !state.non_finite {
+            return Err(EvalError::Settings(format!(
+                "env {i}: episode {g} is recorded, so its steps need the body poses"
+            )));
+        }
         let sh = &self.setup.sh;
         let env = &mut self.setup.envs[i];
         let out = env.step_external(sh, action, state, obs);
         self.env_steps += 1;
+        self.ep_steps[i] += 1;
         let Some(stats) = env.finished.take() else {
+            if let (Some(r), Some(b)) = (self.recorder.as_ref().filter(|_| recorded), bodies) {
+                let frame = Frame::with_bodies(env, *b, self.ep_steps[i], out.reward);
+                r.send(Event::Step {
+                    episode: g,
+                    frame: Box::new(frame),
+                });
+            }
             return Ok((out, None));
         };
+        if let Some(r) = self.recorder.as_ref().filter(|_| recorded) {
+            r.send(Event::End {
+                episode: g,
+                steps: self.ep_steps[i],
+                reward: out.reward,
+                terms: env.last_terms().to_vec(),
+                stats: Box::new(stats.clone()),
+            });
+        }
+        self.ep_steps[i] = 0;
         if stats.reason == EndReason::NonFinite {
             self.non_finite += 1;
             if self.non_finite > self.episodes {
@@ -162,9 +256,14 @@ impl ExternalCell {
             }
             return Ok((out, None));
         }
-        let g = self.episode_index(i);
         self.results[g] = Some(stats.clone());
         self.done[i] += 1;
+        if let Some(r) = &self.recorder
+            && self.remaining(i) > 0
+            && r.wants(g + 1)
+        {
+            r.send(start_event(&self.setup.envs[i], g + 1));
+        }
         Ok((out, Some(stats)))
     }
 
@@ -186,8 +285,12 @@ impl ExternalCell {
     }
 
     /// The cell's result; an error if episodes are missing ([`ExternalCell::check_done`]).
-    pub fn finish(self) -> Result<CellResult, EvalError> {
+    pub fn finish(mut self) -> Result<CellResult, EvalError> {
         self.check_done()?;
+        let recording = match self.recorder.take() {
+            Some(r) => Some(r.finish().map_err(EvalError::Record)?),
+            None => None,
+        };
         let episodes: Vec<EpisodeStats> = self.results.into_iter().flatten().collect();
         let wall_s = self.started.elapsed().as_secs_f64();
         Ok(CellResult {
@@ -202,8 +305,18 @@ impl ExternalCell {
             wall_s,
             inference_s: 0.0,
             physics_s: 0.0,
-            recording: None,
+            recording,
         })
+    }
+}
+
+/// The recorder's start of episode `g` on `env`, just reset to its spawn (its own world).
+fn start_event(env: &Env, g: usize) -> Event {
+    Event::Start {
+        episode: g,
+        slot: env.slot().clone(),
+        goal: env.goal(),
+        frame: Box::new(Frame::capture(env, 0, 0.0)),
     }
 }
 
@@ -265,7 +378,7 @@ mod tests {
                     p.policy.act(&obs, &mut act).unwrap();
                     twin.set_joint_targets(&cell.targets(&act));
                     let _ = twin.step();
-                    let (_, ended) = cell.step(i, &act, *twin.state(), &mut obs).unwrap();
+                    let (_, ended) = cell.step(i, &act, *twin.state(), None, &mut obs).unwrap();
                     if ended.is_some() {
                         break;
                     }
@@ -287,5 +400,90 @@ mod tests {
                 "{g:?} vs {w:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_recording_through_the_external_path_is_evals_own_recording() {
+        let (p, model) = shipped();
+        let eval = EvalCfg {
+            episodes: 3,
+            episode_length_s: Some(1.0),
+            record: 2,
+            ..EvalCfg::default()
+        };
+        let (kind, level) = (TerrainKind::Spiral, 1);
+        let dir = std::env::temp_dir().join(format!("stairdog-ext-rec-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (ours, theirs) = (dir.join("eval.mcap"), dir.join("external.mcap"));
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let stop = AtomicBool::new(false);
+        let ctx = CellCtx {
+            policy: &p.policy,
+            policy_name: &p.name,
+            env_cfg: &p.env_cfg,
+            model: &model,
+            eval: &eval,
+            pool: &pool,
+            stop: &stop,
+        };
+        let CellOutcome::Done(want) = ctx
+            .run(kind, level, Some(ours.clone()), &mut || {})
+            .unwrap()
+        else {
+            panic!("not interrupted");
+        };
+        let mut cell = ExternalCell::new(&p, &model, &eval, kind, level).unwrap();
+        cell.record(theirs.clone(), eval.record).unwrap();
+        assert!(
+            cell.record(theirs.clone(), 1).is_err(),
+            "a second recording"
+        );
+        let d = p.policy.obs_dim();
+        let (mut obs, mut act) = (vec![0.0; d], vec![0.0; 12]);
+        for i in 0..cell.num_envs() {
+            let mut twin = stairdog_sim::World::new(model.clone(), &cell.shared().cfg.sim);
+            while cell.remaining(i) > 0 {
+                twin.set_terrain(&cell.env(i).slot().shapes);
+                twin.reset(&stairdog_sim::ResetState::from(cell.env(i).state()));
+                cell.observe(i, &mut obs);
+                loop {
+                    p.policy.act(&obs, &mut act).unwrap();
+                    twin.set_joint_targets(&cell.targets(&act));
+                    let _ = twin.step();
+                    if cell.records(i) {
+                        let err = cell.step(i, &act, *twin.state(), None, &mut obs);
+                        assert!(err.is_err(), "a recorded step without body poses");
+                    }
+                    let mut bodies = [Pose::IDENTITY; NUM_BODIES];
+                    for (b, (_, pose)) in bodies.iter_mut().zip(twin.link_poses()) {
+                        *b = pose;
+                    }
+                    let (_, ended) = cell
+                        .step(i, &act, *twin.state(), Some(&bodies), &mut obs)
+                        .unwrap();
+                    if ended.is_some() {
+                        break;
+                    }
+                }
+            }
+        }
+        let got = cell.finish().unwrap();
+        assert_eq!(got.recording.as_deref(), Some(theirs.as_path()));
+        assert_eq!(want.recording.as_deref(), Some(ours.as_path()));
+        let (a, b) = (
+            std::fs::read(&ours).unwrap(),
+            std::fs::read(&theirs).unwrap(),
+        );
+        assert!(a.len() > 10_000, "eval's recording is {} bytes", a.len());
+        assert!(
+            a == b,
+            "the recordings differ ({} and {} bytes)",
+            a.len(),
+            b.len()
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -26,7 +26,7 @@ pub const METRIC_COLUMNS: [&str; 14] = [
 ];
 
 /// Columns of `episodes.csv`, in order.
-pub const EPISODE_COLUMNS: [&str; 12] = [
+pub const EPISODE_COLUMNS: [&str; 13] = [
     "policy",
     "terrain",
     "level",
@@ -39,6 +39,7 @@ pub const EPISODE_COLUMNS: [&str; 12] = [
     "pos_error_m",
     "heading_error_rad",
     "mean_power_w",
+    "fall_cause",
 ];
 
 /// A float for CSV: `nan` where undefined (e.g. velocity with no successful episode).
@@ -104,7 +105,7 @@ pub fn episodes_csv(results: &[CellResult]) -> String {
                 .unwrap_or_default();
             let _ = writeln!(
                 s,
-                "{},{},{},{i},{reason},{},{},{},{},{},{},{}",
+                "{},{},{},{i},{reason},{},{},{},{},{},{},{},{}",
                 r.policy,
                 r.terrain.name(),
                 r.level,
@@ -115,6 +116,7 @@ pub fn episodes_csv(results: &[CellResult]) -> String {
                 num(e.pos_error_m as f64),
                 num(e.heading_error_rad as f64),
                 num(e.mean_power_w as f64),
+                e.fall.label(),
             );
         }
     }

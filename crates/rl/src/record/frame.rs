@@ -39,11 +39,17 @@ impl Frame {
     /// Copy the current state of `env`: `step` control steps into the episode, with the step's
     /// total `reward` (the per-term values come from the env).
     pub fn capture(env: &Env, step: u32, reward: f32) -> Frame {
-        let s = env.state();
         let mut bodies = [Pose::IDENTITY; NUM_BODIES];
         for (b, (_, pose)) in bodies.iter_mut().zip(env.world().link_poses()) {
             *b = pose;
         }
+        Frame::with_bodies(env, bodies, step, reward)
+    }
+
+    /// As [`Frame::capture`], with the body poses given (another simulator's robot, whose state
+    /// the env holds through [`Env::step_external`]) instead of read from the env's world.
+    pub fn with_bodies(env: &Env, bodies: [Pose; NUM_BODIES], step: u32, reward: f32) -> Frame {
+        let s = env.state();
         let terms = if step == 0 {
             vec![0.0; env.last_terms().len()]
         } else {

@@ -359,9 +359,21 @@ class Sim2SimCell:
     def joint_names(self) -> list[str]:
         """The 12 joint names, in action and observation order."""
     @property
+    def body_names(self) -> list[str]:
+        """The simulated bodies (URDF links owning a body frame), base first: the row order of
+        a step state's "bodies"."""
+    @property
     def link_groups(self) -> list[tuple[str, str, int]]:
         """(URDF link, contact group, leg or -1) of every link with a collision shape; groups
         base, head, hip, thigh, calf, foot."""
+    def record(self, path: str | os.PathLike[str], episodes: int) -> None:
+        """Record the cell's first `episodes` episodes to the MCAP file `path` with `eval
+        --record`'s topics; before the first step. ValueError if already recording or stepped."""
+    def records(self, i: int) -> bool:
+        """Whether env `i`'s current episode is recorded (its step states need "bodies")."""
+    @property
+    def recording(self) -> pathlib.Path | None:
+        """The finished cell's recording, if it recorded."""
     def remaining(self, i: int) -> int:
         """Episodes env `i` still has to run (0: done). IndexError for a bad env."""
     def episode_index(self, i: int) -> int:
@@ -392,10 +404,12 @@ class Sim2SimCell:
         self, i: int, action: NDArray[np.float32], state: dict[str, Any]
     ) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any] | None]:
         """One control step of env `i`: `state` is the robot after `action` acted for a control
-        step. Returns (next observation, reward, terminated, truncated, episode): episode is a
-        dict (reason, success, duration_s, pos_error_m, heading_error_rad, mean_power_w) when a
-        counted episode ended, else None. KeyError or ValueError for a bad state dict,
-        ValueError for a non-finite action or an env with no episode left.
+        step (with "bodies", float32 [bodies, 7]: position and x-y-z-w orientation per body,
+        while the episode is recorded). Returns (next observation, reward, terminated,
+        truncated, episode): episode is a dict (reason, success, duration_s, pos_error_m,
+        heading_error_rad, mean_power_w, fall_cause) when a counted episode ended, else None.
+        KeyError or ValueError for a bad state dict, ValueError for a non-finite action, an env
+        with no episode left or a recorded step without "bodies".
         """
     def is_done(self) -> bool:
         """Whether every env has run its share."""

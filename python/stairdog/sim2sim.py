@@ -135,7 +135,7 @@ class MujocoRobot:
     def refresh(self) -> None:
         """Bring the body frames, geom positions and body velocities up to the current qpos and
         qvel: `mj_step` computes them before it integrates, so after a step they are one MuJoCo
-        step old (2 ms: 1-3 mm of base and foot position while walking)."""
+        step old (2 ms; the base position by up to 3.1 mm in tests/test_sim2sim.py's recorded cell)."""
         sc, d = self.scene, self.data
         sc.mujoco.mj_kinematics(sc.model, d)
         sc.mujoco.mj_comPos(sc.model, d)

@@ -61,10 +61,14 @@ impl TerrainBank {
         seed: u64,
         balance_turns: bool,
     ) -> Result<Self, EnvError> {
-        let sided = [
-            with_random_turns_as(&cfg.terrain, TurnChoice::Left),
-            with_random_turns_as(&cfg.terrain, TurnChoice::Right),
-        ];
+        // With balanced turns, even variants are built from the left-turning config and odd ones
+        // from the right-turning one.
+        let sided = balance_turns.then(|| {
+            [
+                with_random_turns_as(&cfg.terrain, TurnChoice::Left),
+                with_random_turns_as(&cfg.terrain, TurnChoice::Right),
+            ]
+        });
         let mut slots = Vec::with_capacity(kinds.len());
         for (ki, &kind) in kinds.iter().enumerate() {
             let mut per_level = Vec::with_capacity(levels.len());
@@ -72,11 +76,7 @@ impl TerrainBank {
                 let mut per_variant = Vec::with_capacity(variants);
                 for v in 0..variants {
                     let s = seed_for(seed, ki, li, v);
-                    let tcfg = if balance_turns {
-                        &sided[v % 2]
-                    } else {
-                        &cfg.terrain
-                    };
+                    let tcfg = sided.as_ref().map_or(&cfg.terrain, |c| &c[v % 2]);
                     let terrain = generate(kind, spec, tcfg, s)
                         .map_err(|e| EnvError::Terrain(format!("{kind} {spec:?}: {e}")))?;
                     let shapes = TerrainShapes::new(&terrain.pieces)

@@ -227,6 +227,15 @@ impl World {
         &self.state
     }
 
+    /// World pose of every simulated body, in `RobotModel::links()` order (base first).
+    pub fn body_poses(&self) -> [Pose; NUM_BODIES] {
+        let mut out = [Pose::IDENTITY; NUM_BODIES];
+        for (b, (_, pose)) in out.iter_mut().zip(self.link_poses()) {
+            *b = pose;
+        }
+        out
+    }
+
     /// World pose of every merged body, named after its URDF link, base first.
     pub fn link_poses(&self) -> impl Iterator<Item = (&str, Pose)> {
         self.model

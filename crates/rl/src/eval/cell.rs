@@ -137,6 +137,34 @@ impl CellSetup {
             riser_m,
         })
     }
+
+    /// What a recording of this cell (`kind` x `level`) is of: `episodes` of them, for
+    /// `policy` (its file) and the evaluation `seed`.
+    pub fn record_meta(
+        &self,
+        path: PathBuf,
+        kind: TerrainKind,
+        level: usize,
+        policy: String,
+        seed: u64,
+        episodes: usize,
+    ) -> RecordMeta {
+        let sh = &self.sh;
+        RecordMeta {
+            path,
+            terrain: kind,
+            level,
+            riser_m: self.riser_m,
+            policy,
+            seed,
+            episodes,
+            step_dt_s: sh.cfg.step_dt_s(),
+            goal_pos_tolerance_m: sh.cfg.task.goal_pos_tolerance_m,
+            goal_yaw_tolerance_rad: sh.cfg.task.goal_yaw_tolerance_rad,
+            term_names: sh.rewards.names().to_vec(),
+            model: sh.model.clone(),
+        }
+    }
 }
 
 /// Index marking an env that is not in this step's batch.
@@ -155,13 +183,28 @@ impl CellCtx<'_> {
     ) -> Result<CellOutcome, EvalError> {
         let started = Instant::now();
         let (eval, pool) = (self.eval, self.pool);
+        let setup = CellSetup::new(self.env_cfg, self.model, eval, kind, level, pool)?;
+        let recorder = match record_to.filter(|_| eval.record > 0) {
+            Some(path) => Some(
+                Recorder::start(setup.record_meta(
+                    path,
+                    kind,
+                    level,
+                    self.policy.path().display().to_string(),
+                    eval.seed,
+                    eval.record.min(eval.episodes),
+                ))
+                .map_err(EvalError::Record)?,
+            ),
+            None => None,
+        };
         let CellSetup {
             sh,
             mut envs,
             share,
             offset,
             riser_m,
-        } = CellSetup::new(self.env_cfg, self.model, eval, kind, level, pool)?;
+        } = setup;
         let n = envs.len();
         let d = self.policy.obs_dim();
         let mut obs = vec![0.0f32; n * d];
@@ -171,40 +214,14 @@ impl CellCtx<'_> {
                 .for_each(|(e, o)| e.write_obs(&sh, o))
         });
 
-        let recorder = match record_to.filter(|_| eval.record > 0) {
-            Some(path) => Some(
-                Recorder::start(RecordMeta {
-                    path,
-                    terrain: kind,
-                    level,
-                    riser_m,
-                    policy: self.policy.path().display().to_string(),
-                    seed: eval.seed,
-                    episodes: eval.record.min(eval.episodes),
-                    step_dt_s: sh.cfg.step_dt_s(),
-                    goal_pos_tolerance_m: sh.cfg.task.goal_pos_tolerance_m,
-                    goal_yaw_tolerance_rad: sh.cfg.task.goal_yaw_tolerance_rad,
-                    term_names: sh.rewards.names().to_vec(),
-                    model: self.model.clone(),
-                })
-                .map_err(EvalError::Record)?,
-            ),
-            None => None,
-        };
         let recorded = |g: usize| recorder.as_ref().is_some_and(|r| r.wants(g));
         let send = |e: Event| {
             if let Some(r) = &recorder {
                 r.send(e)
             }
         };
-        let start_event = |env: &Env, g: usize| Event::Start {
-            episode: g,
-            slot: env.slot().clone(),
-            goal: env.goal(),
-            frame: Box::new(Frame::capture(env, 0, 0.0)),
-        };
         for i in (0..n).filter(|&i| share[i] > 0 && recorded(offset[i])) {
-            send(start_event(&envs[i], offset[i]));
+            send(Event::start(&envs[i], offset[i]));
         }
 
         let mut results: Vec<Option<EpisodeStats>> = vec![None; eval.episodes];
@@ -302,7 +319,7 @@ impl CellCtx<'_> {
                 on_episode();
                 if done[i] < share[i] {
                     if recorded(g + 1) {
-                        send(start_event(env, g + 1));
+                        send(Event::start(env, g + 1));
                     }
                     still.push(i);
                 }

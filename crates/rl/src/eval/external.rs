@@ -13,7 +13,7 @@ use super::select::LoadedPolicy;
 use crate::env::{Env, Shared, StepOut, joint_targets};
 use crate::episode::{EndReason, EpisodeStats};
 use crate::metrics::LevelMetrics;
-use crate::record::{Event, Frame, RecordMeta, Recorder};
+use crate::record::{Event, Frame, Recorder};
 use stairdog_sim::{Actuator, NUM_BODIES, Pose, RobotModel, RobotState};
 use stairdog_terrain::TerrainKind;
 use std::path::PathBuf;
@@ -24,7 +24,6 @@ use std::time::Instant;
 pub struct ExternalCell {
     setup: CellSetup,
     actuator: Actuator,
-    model: Arc<RobotModel>,
     policy_name: String,
     policy_path: String,
     /// The evaluation seed.
@@ -64,7 +63,6 @@ impl ExternalCell {
         Ok(ExternalCell {
             setup,
             actuator,
-            model: model.clone(),
             policy_name: policy.name.clone(),
             policy_path: policy.policy.path().display().to_string(),
             seed: eval.seed,
@@ -99,26 +97,19 @@ impl ExternalCell {
                 "a recording needs at least one episode".into(),
             ));
         }
-        let sh = &self.setup.sh;
-        let r = Recorder::start(RecordMeta {
+        let r = Recorder::start(self.setup.record_meta(
             path,
-            terrain: self.kind,
-            level: self.level,
-            riser_m: self.setup.riser_m,
-            policy: self.policy_path.clone(),
-            seed: self.seed,
-            episodes: episodes.min(self.episodes),
-            step_dt_s: sh.cfg.step_dt_s(),
-            goal_pos_tolerance_m: sh.cfg.task.goal_pos_tolerance_m,
-            goal_yaw_tolerance_rad: sh.cfg.task.goal_yaw_tolerance_rad,
-            term_names: sh.rewards.names().to_vec(),
-            model: self.model.clone(),
-        })
+            self.kind,
+            self.level,
+            self.policy_path.clone(),
+            self.seed,
+            episodes.min(self.episodes),
+        ))
         .map_err(EvalError::Record)?;
         for i in 0..self.num_envs() {
             let g = self.episode_index(i);
             if self.remaining(i) > 0 && r.wants(g) {
-                r.send(start_event(&self.setup.envs[i], g));
+                r.send(Event::start(&self.setup.envs[i], g));
             }
         }
         self.recorder = Some(r);
@@ -262,7 +253,7 @@ impl ExternalCell {
             && self.remaining(i) > 0
             && r.wants(g + 1)
         {
-            r.send(start_event(&self.setup.envs[i], g + 1));
+            r.send(Event::start(&self.setup.envs[i], g + 1));
         }
         Ok((out, Some(stats)))
     }
@@ -310,16 +301,6 @@ impl ExternalCell {
     }
 }
 
-/// The recorder's start of episode `g` on `env`, just reset to its spawn (its own world).
-fn start_event(env: &Env, g: usize) -> Event {
-    Event::Start {
-        episode: g,
-        slot: env.slot().clone(),
-        goal: env.goal(),
-        frame: Box::new(Frame::capture(env, 0, 0.0)),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -336,15 +317,14 @@ mod tests {
         (p, model)
     }
 
-    #[test]
-    fn rapier_states_stepped_through_the_external_path_give_evals_own_results() {
-        let (p, model) = shipped();
-        let eval = EvalCfg {
-            episodes: 3,
-            episode_length_s: Some(2.0),
-            ..EvalCfg::default()
-        };
-        let (kind, level) = (TerrainKind::Straight, 2);
+    /// `eval`'s own run of the cell (Rapier), recorded to `record_to` if given.
+    fn evals_own(
+        p: &LoadedPolicy,
+        model: &Arc<RobotModel>,
+        eval: &EvalCfg,
+        (kind, level): (TerrainKind, usize),
+        record_to: Option<PathBuf>,
+    ) -> Box<CellResult> {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(1)
             .build()
@@ -354,20 +334,23 @@ mod tests {
             policy: &p.policy,
             policy_name: &p.name,
             env_cfg: &p.env_cfg,
-            model: &model,
-            eval: &eval,
+            model,
+            eval,
             pool: &pool,
             stop: &stop,
         };
-        let CellOutcome::Done(want) = ctx.run(kind, level, None, &mut || {}).unwrap() else {
+        let CellOutcome::Done(r) = ctx.run(kind, level, record_to, &mut || {}).unwrap() else {
             panic!("not interrupted");
         };
-        // The same cell, its physics done by a second Rapier world per env (the "other
-        // simulator"), fed back through `step_external`.
-        let mut cell = ExternalCell::new(&p, &model, &eval, kind, level).unwrap();
+        r
+    }
+
+    /// Every episode of `cell` with its physics done by a second Rapier world per env (the
+    /// "other simulator"), fed back through `step_external`; a recorded episode's steps carry
+    /// the twin's body poses, after checking that a step without them is refused.
+    fn run_on_a_twin(cell: &mut ExternalCell, p: &LoadedPolicy, model: &Arc<RobotModel>) {
         let d = p.policy.obs_dim();
-        let mut obs = vec![0.0; d];
-        let mut act = vec![0.0; 12];
+        let (mut obs, mut act) = (vec![0.0; d], vec![0.0; 12]);
         for i in 0..cell.num_envs() {
             let mut twin = stairdog_sim::World::new(model.clone(), &cell.shared().cfg.sim);
             while cell.remaining(i) > 0 {
@@ -378,13 +361,34 @@ mod tests {
                     p.policy.act(&obs, &mut act).unwrap();
                     twin.set_joint_targets(&cell.targets(&act));
                     let _ = twin.step();
-                    let (_, ended) = cell.step(i, &act, *twin.state(), None, &mut obs).unwrap();
+                    let bodies = cell.records(i).then(|| twin.body_poses());
+                    if bodies.is_some() {
+                        let err = cell.step(i, &act, *twin.state(), None, &mut obs);
+                        assert!(err.is_err(), "a recorded step without body poses");
+                    }
+                    let (_, ended) = cell
+                        .step(i, &act, *twin.state(), bodies.as_ref(), &mut obs)
+                        .unwrap();
                     if ended.is_some() {
                         break;
                     }
                 }
             }
         }
+    }
+
+    #[test]
+    fn rapier_states_stepped_through_the_external_path_give_evals_own_results() {
+        let (p, model) = shipped();
+        let eval = EvalCfg {
+            episodes: 3,
+            episode_length_s: Some(2.0),
+            ..EvalCfg::default()
+        };
+        let (kind, level) = (TerrainKind::Straight, 2);
+        let want = evals_own(&p, &model, &eval, (kind, level), None);
+        let mut cell = ExternalCell::new(&p, &model, &eval, kind, level).unwrap();
+        run_on_a_twin(&mut cell, &p, &model);
         let got = cell.finish().unwrap();
         assert_eq!(got.episodes.len(), want.episodes.len());
         for (g, w) in got.episodes.iter().zip(&want.episodes) {
@@ -415,61 +419,14 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("stairdog-ext-rec-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let (ours, theirs) = (dir.join("eval.mcap"), dir.join("external.mcap"));
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .unwrap();
-        let stop = AtomicBool::new(false);
-        let ctx = CellCtx {
-            policy: &p.policy,
-            policy_name: &p.name,
-            env_cfg: &p.env_cfg,
-            model: &model,
-            eval: &eval,
-            pool: &pool,
-            stop: &stop,
-        };
-        let CellOutcome::Done(want) = ctx
-            .run(kind, level, Some(ours.clone()), &mut || {})
-            .unwrap()
-        else {
-            panic!("not interrupted");
-        };
+        let want = evals_own(&p, &model, &eval, (kind, level), Some(ours.clone()));
         let mut cell = ExternalCell::new(&p, &model, &eval, kind, level).unwrap();
         cell.record(theirs.clone(), eval.record).unwrap();
         assert!(
             cell.record(theirs.clone(), 1).is_err(),
             "a second recording"
         );
-        let d = p.policy.obs_dim();
-        let (mut obs, mut act) = (vec![0.0; d], vec![0.0; 12]);
-        for i in 0..cell.num_envs() {
-            let mut twin = stairdog_sim::World::new(model.clone(), &cell.shared().cfg.sim);
-            while cell.remaining(i) > 0 {
-                twin.set_terrain(&cell.env(i).slot().shapes);
-                twin.reset(&stairdog_sim::ResetState::from(cell.env(i).state()));
-                cell.observe(i, &mut obs);
-                loop {
-                    p.policy.act(&obs, &mut act).unwrap();
-                    twin.set_joint_targets(&cell.targets(&act));
-                    let _ = twin.step();
-                    if cell.records(i) {
-                        let err = cell.step(i, &act, *twin.state(), None, &mut obs);
-                        assert!(err.is_err(), "a recorded step without body poses");
-                    }
-                    let mut bodies = [Pose::IDENTITY; NUM_BODIES];
-                    for (b, (_, pose)) in bodies.iter_mut().zip(twin.link_poses()) {
-                        *b = pose;
-                    }
-                    let (_, ended) = cell
-                        .step(i, &act, *twin.state(), Some(&bodies), &mut obs)
-                        .unwrap();
-                    if ended.is_some() {
-                        break;
-                    }
-                }
-            }
-        }
+        run_on_a_twin(&mut cell, &p, &model);
         let got = cell.finish().unwrap();
         assert_eq!(got.recording.as_deref(), Some(theirs.as_path()));
         assert_eq!(want.recording.as_deref(), Some(ours.as_path()));

@@ -39,11 +39,7 @@ impl Frame {
     /// Copy the current state of `env`: `step` control steps into the episode, with the step's
     /// total `reward` (the per-term values come from the env).
     pub fn capture(env: &Env, step: u32, reward: f32) -> Frame {
-        let mut bodies = [Pose::IDENTITY; NUM_BODIES];
-        for (b, (_, pose)) in bodies.iter_mut().zip(env.world().link_poses()) {
-            *b = pose;
-        }
-        Frame::with_bodies(env, bodies, step, reward)
+        Frame::with_bodies(env, env.world().body_poses(), step, reward)
     }
 
     /// As [`Frame::capture`], with the body poses given (another simulator's robot, whose state
@@ -119,6 +115,16 @@ impl std::fmt::Debug for Event {
 }
 
 impl Event {
+    /// The start of episode `episode` on `env`, just reset to its spawn (its own world).
+    pub fn start(env: &Env, episode: usize) -> Event {
+        Event::Start {
+            episode,
+            slot: env.slot().clone(),
+            goal: env.goal(),
+            frame: Box::new(Frame::capture(env, 0, 0.0)),
+        }
+    }
+
     /// The episode the event belongs to.
     pub fn episode(&self) -> usize {
         match self {

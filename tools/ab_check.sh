@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # An A/B check at equal env steps (docs/training.md, Log): export each checkpoint to ONNX and run
-# `eval` on the same stair type, test levels and seed, then print one success row per checkpoint.
+# `eval` on the same stair type, test levels and seed, then print eval's table for each checkpoint.
 # Run from the repository root with the package installed and `target/release/eval` built:
 #   tools/ab_check.sh lshaped 1-4 100 runs/a/checkpoints/model_400.pt runs/b/checkpoints/model_400.pt
 # Args: TERRAIN LEVELS EPISODES CHECKPOINT... ; OUT (default /tmp/ab_check) keeps each eval's files.
@@ -21,10 +21,6 @@ for ckpt in "$@"; do
   "$PY" -m stairdog.export "$ckpt" --out "$dir/policy.onnx" > /dev/null
   nice -n 5 "$EVAL" --policy "$dir/policy.onnx" --terrain "$terrain" --levels "$levels" \
     --episodes "$episodes" --record 0 --out "$dir" --quiet > "$dir/table.md"
-  "$PY" - "$dir/metrics.csv" "$ckpt" <<'PY'
-import csv, sys
-rows = list(csv.DictReader(open(sys.argv[1])))
-cells = " / ".join(f"L{r['level']} {100 * float(r['success_rate']):.0f} % ({r['falls']} falls)" for r in rows)
-print(f"{sys.argv[2]}: {cells}")
-PY
+  echo "## $ckpt"
+  grep '^|' "$dir/table.md"   # eval's table: success with its 95 % interval, falls, time-outs
 done

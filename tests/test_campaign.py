@@ -60,10 +60,13 @@ def ckpt_iteration(path: Path) -> int:
 
 def test_a_campaign_is_one_run_across_ctrl_c_fresh_clone_and_sigkill(tmp_path):
     p = make_repo(tmp_path / "repo")
-    start = lambda: campaign.start(p, budget_s=600, nice=0, threads=1, python=sys.executable)  # noqa: E731
+    start = lambda: campaign.start(p, budget_s=600, nice=3, threads=1, python=sys.executable)  # noqa: E731
 
     # 1. Fresh start, then `stop` (one SIGINT): the trainer saves the iteration it completed.
     proc = start()
+    group = Path(f"/proc/{proc.pid}/autogroup")
+    if group.exists():  # a kernel with scheduler autogroups: the detached trainer's group is niced too
+        assert group.read_text().split()[-2:] == ["nice", "3"], group.read_text()
     wait_for(lambda: ckpt_iteration(p.run.latest) >= 3, "3 iterations")
     assert campaign.stop(p)
     assert proc.wait() == 130

@@ -154,6 +154,9 @@ def test_a_csv_from_before_columns_were_added_resumes_with_them_empty(tmp_path):
     assert path.read_text().splitlines() == ["iteration,a,b", "1,0.5,", "2,0.7,", "3,1.0,2.0"]
     with pytest.raises(runs.RunError, match="columns that differ"):
         runs.CsvLog(path, ["iteration", "b"], keep_through=3)
+    # A column added in the middle (a branch with one more reward term): old rows by name.
+    runs.CsvLog(path, ["iteration", "a", "new", "b"], keep_through=3).close()
+    assert path.read_text().splitlines() == ["iteration,a,new,b", "1,0.5,,", "2,0.7,,", "3,1.0,,2.0"]
 
 
 def test_resume_restores_weights_and_optimizer(tiny_config, make_env, tmp_path):

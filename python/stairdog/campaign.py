@@ -238,6 +238,24 @@ def restore_from_snapshot(p: Paths) -> dict[str, Any] | None:
     return payload
 
 
+def set_autogroup_nice(nice: int, path: str = "/proc/self/autogroup") -> bool:
+    """Give the calling process's scheduler autogroup the niceness `nice`; whether it could.
+
+    Linux with `kernel.sched_autogroup_enabled` (the default of most desktop and cloud kernels)
+    first shares the CPU between sessions' autogroups and only then by niceness inside one: a
+    trainer in a session of its own (`start_new_session`) got as much CPU as the whole shell that
+    builds and tests, whatever `nice` said (measured 2026-12-20: two nice-10 trainers at ~67 % of
+    a core each while a nice-0 `cargo build` had ~25 %). Called in the detached child after
+    `setsid`, so it changes the trainer's new group only. Without autogroups (no such file) there
+    is nothing to do: plain `nice` works there."""
+    try:
+        with open(path, "w", encoding="ascii") as f:
+            f.write(f"{nice}\n")
+        return True
+    except OSError:
+        return False
+
+
 def start(
     p: Paths, budget_s: int, nice: int, threads: int, python: str = sys.executable, detach: bool = True
 ) -> subprocess.Popen[bytes]:
@@ -298,7 +316,15 @@ def start(
     with open(p.log, "a", encoding="utf-8") as log:  # the trainer keeps its own copy of the fd
         log.write(f"\n== {dt.datetime.now().isoformat(timespec='seconds')} {how}: {' '.join(cmd)}\n")
         log.flush()
-        proc = subprocess.Popen(cmd, cwd=p.root, env=env, stdout=log, stderr=subprocess.STDOUT, start_new_session=detach)
+        proc = subprocess.Popen(
+            cmd,
+            cwd=p.root,
+            env=env,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            start_new_session=detach,
+            preexec_fn=(lambda: set_autogroup_nice(nice)) if detach else None,
+        )
     atomic_write_text(p.pid_file, f"{proc.pid}\n")
     print(f"campaign {p.cfg.name}: {how}; pid {proc.pid}, budget {budget_s} s; log {p.log}")
     return proc

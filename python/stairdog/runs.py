@@ -237,7 +237,8 @@ class CsvLog:
 
     Opened for a resumed run (`keep_through=N`), rows after iteration N are dropped first (they
     belong to iterations whose checkpoint was never written), and the header must be unchanged,
-    or a prefix of this run's columns (columns added since are left empty in the old rows).
+    or a subset of this run's columns (columns added since, anywhere, are left empty in the old
+    rows; a column that is gone is an error).
     """
 
     def __init__(self, path: Path, columns: list[str], keep_through: int | None = None) -> None:
@@ -259,10 +260,12 @@ class CsvLog:
         if not rows:
             return
         header, body = rows[0], rows[1:]
-        if header != self.columns and self.columns[: len(header)] == header:
-            # A run started before columns were appended (e.g. the per-level curriculum
-            # columns): its rows get empty cells for them.
-            body = [r + [""] * (len(self.columns) - len(header)) for r in body]
+        if header != self.columns and set(header) <= set(self.columns) and len(set(header)) == len(header):
+            # A run started before columns were added (the per-level curriculum columns at the
+            # end; a reward term among the others, in a run branched from another with one more
+            # term): its rows are laid out by name, with empty cells for the new columns.
+            where = {c: i for i, c in enumerate(header)}
+            body = [[r[where[c]] if c in where and where[c] < len(r) else "" for c in self.columns] for r in body]
             header = list(self.columns)
         if header != self.columns:
             raise RunError(

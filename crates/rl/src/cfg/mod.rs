@@ -123,6 +123,7 @@ impl EnvCfg {
         for (k, v) in [
             ("reward.sigma_nav_coarse_m", r.sigma_nav_coarse_m),
             ("reward.sigma_nav_fine_m", r.sigma_nav_fine_m),
+            ("reward.sigma_nav_precise_m", r.sigma_nav_precise_m),
             ("reward.sigma_heading_m", r.sigma_heading_m),
             ("reward.sigma_center_m", r.sigma_center_m),
             ("reward.sigma_path_m", r.sigma_path_m),

@@ -14,6 +14,10 @@ pub struct RewardCfg {
     pub sigma_nav_coarse_m: f32,
     /// sigma of the fine navigation reward, m. Default 1.0 (paper).
     pub sigma_nav_fine_m: f32,
+    /// sigma of the precise navigation reward `goal_distance_precise_tanh` (ours), m: its pull is
+    /// strongest within ~sigma of the goal, where the fine term's is weakest relative to the
+    /// penalties. Default 0.25 (the goal tolerance, `task.goal_pos_tolerance_m`).
+    pub sigma_nav_precise_m: f32,
     /// Distance over which the heading penalty fades in near the goal, m. Default 1.0.
     pub sigma_heading_m: f32,
     /// sigma of the centering reward (and the path reward's centering factor), m. Default 0.5.
@@ -86,6 +90,7 @@ impl Default for RewardCfg {
         RewardCfg {
             sigma_nav_coarse_m: 5.0,
             sigma_nav_fine_m: 1.0,
+            sigma_nav_precise_m: 0.25,
             sigma_heading_m: 1.0,
             sigma_center_m: 0.5,
             sigma_path_m: 2.0,

@@ -17,6 +17,7 @@ pub type TermFn = fn(&RewardCtx, &RewardCfg) -> f32;
 pub const TERMS: &[(&str, TermFn)] = &[
     ("goal_distance_coarse_tanh", goal_distance_coarse_tanh),
     ("goal_distance_fine_tanh", goal_distance_fine_tanh),
+    ("goal_distance_precise_tanh", goal_distance_precise_tanh),
     ("heading_error_abs", heading_error_abs),
     ("centerline_distance_tanh", centerline_distance_tanh),
     ("path_progress_tanh", path_progress_tanh),

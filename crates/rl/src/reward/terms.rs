@@ -22,6 +22,12 @@ pub fn goal_distance_fine_tanh(c: &RewardCtx, p: &RewardCfg) -> f32 {
     tanh_kernel(c.d_goal_m, p.sigma_nav_fine_m)
 }
 
+/// Precise navigation (ours): 1 - tanh(d_goal / sigma_nav_precise), the fine term's shape at the
+/// goal tolerance's scale, so that the last few tenths of a metre pay as much as the first metre.
+pub fn goal_distance_precise_tanh(c: &RewardCtx, p: &RewardCfg) -> f32 {
+    tanh_kernel(c.d_goal_m, p.sigma_nav_precise_m)
+}
+
 /// Heading tracking: |yaw error| to the goal yaw, faded in near the goal by
 /// 1 - tanh(d_goal / sigma_heading) so it does not fight turning along the path.
 pub fn heading_error_abs(c: &RewardCtx, p: &RewardCfg) -> f32 {

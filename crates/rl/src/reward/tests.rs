@@ -31,6 +31,31 @@ fn navigation_kernels_match_hand_values() {
 }
 
 #[test]
+fn precise_kernel_pulls_hardest_inside_the_last_half_metre() {
+    let mut c = ctx();
+    let at = |c: &mut RewardCtx, d: f32| {
+        c.d_goal_m = d;
+        (
+            goal_distance_precise_tanh(c, &cfg()),
+            goal_distance_fine_tanh(c, &cfg()),
+        )
+    };
+    // 1 - tanh(0.3 / 0.25) = 1 - tanh(1.2) = 1 - 0.833655 = 0.166345
+    close(at(&mut c, 0.3).0, 0.166345);
+    close(at(&mut c, 0.0).0, 1.0);
+    // From 0.35 m to 0.15 m the precise term gains 0.348 (0.115 -> 0.463), the fine term 0.187
+    // (0.664 -> 0.851): the last tenths of a metre are where it adds its pull.
+    let (p_far, f_far) = at(&mut c, 0.35);
+    let (p_near, f_near) = at(&mut c, 0.15);
+    assert!(
+        p_near - p_far > 1.5 * (f_near - f_far),
+        "{p_far} {p_near} {f_far} {f_near}"
+    );
+    // ... and far from the goal it is nearly silent, so it does not compete with the path terms.
+    assert!(at(&mut c, 2.0).0 < 1e-3);
+}
+
+#[test]
 fn heading_penalty_fades_with_distance() {
     let mut c = ctx();
     c.yaw_error_rad = -0.5;

@@ -63,10 +63,14 @@ def test_a_campaign_is_one_run_across_ctrl_c_fresh_clone_and_sigkill(tmp_path):
     start = lambda: campaign.start(p, budget_s=600, nice=3, threads=1, python=sys.executable)  # noqa: E731
 
     # 1. Fresh start, then `stop` (one SIGINT): the trainer saves the iteration it completed.
+    # A kernel with scheduler autogroups that lets us set them (writing our own group's niceness
+    # back unchanged tells): the detached trainer's group is niced too.
+    own = Path("/proc/self/autogroup")
+    settable = own.exists() and campaign.set_autogroup_nice(int(own.read_text().split()[-1]))
     proc = start()
-    group = Path(f"/proc/{proc.pid}/autogroup")
-    if group.exists():  # a kernel with scheduler autogroups: the detached trainer's group is niced too
-        assert group.read_text().split()[-2:] == ["nice", "3"], group.read_text()
+    if settable:
+        group = Path(f"/proc/{proc.pid}/autogroup").read_text()
+        assert group.split()[-2:] == ["nice", "3"], group
     wait_for(lambda: ckpt_iteration(p.run.latest) >= 3, "3 iterations")
     assert campaign.stop(p)
     assert proc.wait() == 130

@@ -34,6 +34,7 @@ import argparse
 import csv
 import dataclasses
 import datetime as dt
+import errno
 import io
 import json
 import os
@@ -247,13 +248,18 @@ def set_autogroup_nice(nice: int, path: str = "/proc/self/autogroup") -> bool:
     builds and tests, whatever `nice` said (measured 2026-12-20: two nice-10 trainers at ~67 % of
     a core each while a nice-0 `cargo build` had ~25 %). Called in the detached child after
     `setsid`, so it changes the trainer's new group only. Without autogroups (no such file) there
-    is nothing to do: plain `nice` works there."""
-    try:
-        with open(path, "w", encoding="ascii") as f:
-            f.write(f"{nice}\n")
-        return True
-    except OSError:
-        return False
+    is nothing to do: plain `nice` works there. The kernel takes one such write per 100 ms from a
+    process without CAP_SYS_ADMIN (EAGAIN otherwise), so a refused write is retried a few times."""
+    for _ in range(5):
+        try:
+            with open(path, "w", encoding="ascii") as f:
+                f.write(f"{nice}\n")
+            return True
+        except OSError as e:
+            if e.errno != errno.EAGAIN:
+                return False
+            time.sleep(0.12)
+    return False
 
 
 def start(

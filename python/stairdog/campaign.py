@@ -240,16 +240,12 @@ def restore_from_snapshot(p: Paths) -> dict[str, Any] | None:
 
 
 def set_autogroup_nice(nice: int, path: str = "/proc/self/autogroup") -> bool:
-    """Give the calling process's scheduler autogroup the niceness `nice`; whether it could.
-
-    Linux with `kernel.sched_autogroup_enabled` (the default of most desktop and cloud kernels)
-    first shares the CPU between sessions' autogroups and only then by niceness inside one: a
-    trainer in a session of its own (`start_new_session`) got as much CPU as the whole shell that
-    builds and tests, whatever `nice` said (measured 2026-12-20: two nice-10 trainers at ~67 % of
-    a core each while a nice-0 `cargo build` had ~25 %). Called in the detached child after
-    `setsid`, so it changes the trainer's new group only. Without autogroups (no such file) there
-    is nothing to do: plain `nice` works there. The kernel takes one such write per 100 ms from a
-    process without CAP_SYS_ADMIN (EAGAIN otherwise), so a refused write is retried a few times."""
+    """Give the scheduler autogroup of a process (`/proc/<pid>/autogroup`) the niceness `nice`;
+    whether it could. With autogroups (`kernel.sched_autogroup_enabled`) the CPU is shared between
+    sessions before niceness counts, so a trainer in a session of its own needs its group niced,
+    not only itself (docs/training.md, "Campaigns"). No such file: no autogroups, nothing to do.
+    The kernel takes one such write per 100 ms from a process without CAP_SYS_ADMIN (EAGAIN), so a
+    refused write is retried a few times."""
     for _ in range(5):
         try:
             with open(path, "w", encoding="ascii") as f:
@@ -329,8 +325,9 @@ def start(
             stdout=log,
             stderr=subprocess.STDOUT,
             start_new_session=detach,
-            preexec_fn=(lambda: set_autogroup_nice(nice)) if detach else None,
         )
+    if detach:  # the new session's group, which the trainer forked by `timeout` shares
+        set_autogroup_nice(nice, f"/proc/{proc.pid}/autogroup")
     atomic_write_text(p.pid_file, f"{proc.pid}\n")
     print(f"campaign {p.cfg.name}: {how}; pid {proc.pid}, budget {budget_s} s; log {p.log}")
     return proc

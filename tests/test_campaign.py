@@ -63,14 +63,13 @@ def test_a_campaign_is_one_run_across_ctrl_c_fresh_clone_and_sigkill(tmp_path):
     start = lambda: campaign.start(p, budget_s=600, nice=3, threads=1, python=sys.executable)  # noqa: E731
 
     # 1. Fresh start, then `stop` (one SIGINT): the trainer saves the iteration it completed.
-    # A kernel with scheduler autogroups that lets us set them (writing our own group's niceness
-    # back unchanged tells): the detached trainer's group is niced too.
-    own = Path("/proc/self/autogroup")
-    settable = own.exists() and campaign.set_autogroup_nice(int(own.read_text().split()[-1]))
+    # A kernel with scheduler autogroups that shows them and lets us set them (writing our own
+    # group's niceness back unchanged tells): the detached trainer's group is niced too.
+    own = campaign.autogroup_nice()
+    settable = own is not None and campaign.set_autogroup_nice(own)
     proc = start()
     if settable:
-        group = Path(f"/proc/{proc.pid}/autogroup").read_text()
-        assert group.split()[-2:] == ["nice", "3"], group
+        assert campaign.autogroup_nice(f"/proc/{proc.pid}/autogroup") == 3
     wait_for(lambda: ckpt_iteration(p.run.latest) >= 3, "3 iterations")
     assert campaign.stop(p)
     assert proc.wait() == 130
@@ -157,3 +156,14 @@ def test_snapshot_without_a_checkpoint_is_refused_and_a_reused_pid_is_not_a_trai
     assert campaign.running_pid(p) is None
     p.pid_file.write_text("999999999\n")  # no such process
     assert campaign.running_pid(p) is None
+
+
+def test_autogroup_nice_reads_the_group_and_nothing_from_an_empty_or_missing_file(tmp_path):
+    f = tmp_path / "autogroup"
+    f.write_text("/autogroup-59 nice 7\n")
+    assert campaign.autogroup_nice(str(f)) == 7
+    f.write_text("")  # what a sandboxed /proc showed on CI
+    assert campaign.autogroup_nice(str(f)) is None
+    assert not campaign.set_autogroup_nice(3, str(f))
+    assert f.read_text() == ""
+    assert campaign.autogroup_nice(str(tmp_path / "missing")) is None

@@ -239,13 +239,32 @@ def restore_from_snapshot(p: Paths) -> dict[str, Any] | None:
     return payload
 
 
+def autogroup_nice(path: str = "/proc/self/autogroup") -> int | None:
+    """The niceness of a process's scheduler autogroup, read from `/proc/<pid>/autogroup`
+    (`/autogroup-59 nice 0`); None where there is no such file or it says nothing we can read
+    (kernels without autogroups, or sandboxes whose /proc shows the file empty)."""
+    try:
+        words = Path(path).read_text(encoding="ascii").split()
+    except (OSError, UnicodeDecodeError):
+        return None
+    if len(words) == 3 and words[1] == "nice":
+        try:
+            return int(words[2])
+        except ValueError:
+            return None
+    return None
+
+
 def set_autogroup_nice(nice: int, path: str = "/proc/self/autogroup") -> bool:
     """Give the scheduler autogroup of a process (`/proc/<pid>/autogroup`) the niceness `nice`;
     whether it could. With autogroups (`kernel.sched_autogroup_enabled`) the CPU is shared between
     sessions before niceness counts, so a trainer in a session of its own needs its group niced,
     not only itself (docs/training.md, "Campaigns"). No such file: no autogroups, nothing to do.
     The kernel takes one such write per 100 ms from a process without CAP_SYS_ADMIN (EAGAIN), so a
-    refused write is retried a few times."""
+    refused write is retried a few times. A group that cannot be read (`autogroup_nice` None) is
+    left alone."""
+    if autogroup_nice(path) is None:
+        return False
     for _ in range(5):
         try:
             with open(path, "w", encoding="ascii") as f:

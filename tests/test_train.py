@@ -4,6 +4,7 @@ resume, Ctrl-C, --init-from, and the errors for bad configs and broken checkpoin
 from __future__ import annotations
 
 import csv
+import dataclasses
 import os
 import signal
 import tomllib
@@ -184,6 +185,21 @@ def test_resume_restores_weights_and_optimizer(tiny_config, make_env, tmp_path):
         assert env.levels().tolist() == ckpt["curriculum_levels"]
     if ENV_BACKEND == "fake":  # it starts every env at level 0, so this restore is not a no-op
         assert any(ckpt["curriculum_levels"])
+
+
+def test_resume_with_twice_the_envs_repeats_the_checkpointed_levels(tiny_config, make_env, tmp_path):
+    assert train.main(["--config", str(tiny_config), "--run-name", "w2"], make_env=make_env) == 0
+    run = tmp_path / "runs" / "w2"
+    _, ckpt = load_checkpoint(run)
+    from stairdog.runner import Trainer
+
+    env = make_env(str(run / "config.toml"), 32)
+    if not hasattr(env, "set_levels"):
+        pytest.skip("this env backend cannot set levels")
+    cfg = load_config(run / "config.toml")
+    trainer = Trainer(env, cfg.ppo, dataclasses.replace(cfg.runner, num_envs=32), "cpu")
+    trainer.resume(*load_checkpoint(run))
+    assert env.levels().tolist() == ckpt["curriculum_levels"] * 2
 
 
 def test_keyboard_interrupt_saves_a_valid_checkpoint_and_exits_130(tmp_path, make_env):

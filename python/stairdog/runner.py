@@ -134,7 +134,9 @@ class Trainer:
 
     def _restore_levels(self, levels: list[int] | None) -> None:
         """Put every env back on its checkpointed curriculum level, where the env allows it (a
-        data-parallel checkpoint holds every rank's levels, rank after rank)."""
+        data-parallel checkpoint holds every rank's levels, rank after rank). A run continued with
+        another number of envs (a bigger machine, say) gives env j the level of checkpointed env
+        j mod n: a multiple of the old count repeats the old level distribution exactly."""
         if levels is None:
             return
         world = self.dist.world if self.dist is not None else 1
@@ -143,9 +145,15 @@ class Trainer:
             levels = levels[self.dist.rank * n : (self.dist.rank + 1) * n]
         if not hasattr(self.env, "set_levels"):
             print("note: the env has no set_levels(); the curriculum restarts from its initial levels")
-        elif len(levels) != self.venv.num_envs:
-            print(f"note: checkpoint has levels for {len(levels)} envs, this run has {self.venv.num_envs}; curriculum not restored")
+        elif len(levels) == 0:
+            print("note: the checkpoint has no curriculum levels; the curriculum restarts from its initial levels")
         else:
+            if len(levels) != self.venv.num_envs:
+                print(
+                    f"note: the checkpoint has levels for {len(levels)} envs, this run has {self.venv.num_envs}; "
+                    f"env j continues at the level of checkpointed env j mod {len(levels)}"
+                )
+                levels = [levels[j % len(levels)] for j in range(self.venv.num_envs)]
             # Levels apply to the terrains of new episodes, so every env starts one now.
             self.env.set_levels(np.asarray(levels, dtype=np.int64))
             self.venv.reset()

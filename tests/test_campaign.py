@@ -10,6 +10,7 @@ import shutil
 import signal
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -167,3 +168,45 @@ def test_autogroup_nice_reads_the_group_and_nothing_from_an_empty_or_missing_fil
     assert not campaign.set_autogroup_nice(3, str(f))
     assert f.read_text() == ""
     assert campaign.autogroup_nice(str(tmp_path / "missing")) is None
+
+
+def test_a_branch_continues_the_source_at_its_iteration_with_only_its_config_keys_changed(tmp_path):
+    p = make_repo(tmp_path / "repo")
+    (p.root / "configs" / "tiny_b.toml").write_text('base = "tiny.toml"\n[reward.weights]\ngoal_distance_precise_tanh = 2.0\n')
+    (p.root / "campaigns" / "b.toml").write_text(
+        'config = "configs/tiny_b.toml"\nrun = "b"\nsnapshot = "policies/b/campaign"\nthreads = 1\nnice = 0\n'
+    )
+    b = Paths(p.root, load_campaign("b", p.root))
+    with pytest.raises(CampaignError, match="no checkpoint"):
+        campaign.branch(b, p)
+    proc = campaign.start(p, budget_s=600, nice=0, threads=1, python=sys.executable)
+    wait_for(lambda: ckpt_iteration(p.run.latest) >= 4, "4 iterations")
+    assert campaign.stop(p)
+    proc.wait()
+    with pytest.raises(CampaignError, match="no checkpoint of iteration 999"):
+        campaign.branch(b, p, at=999)
+
+    info = campaign.branch(b, p, at=2)
+    assert info["iteration"] == 2 and info["env_steps"] == 2 * STEPS_PER_IT
+    assert info["differs"] == ["reward.weights.goal_distance_precise_tanh: '-' -> 2.0"]  # weight 0: not written
+    _, src2 = load_checkpoint(p.run.checkpoints / "model_2.pt")
+    _, got = load_checkpoint(b.run.latest)
+    assert got["iteration"] == 2 and got["curriculum_levels"] == src2["curriculum_levels"]
+    assert [int(r["iteration"]) for r in rows(b.run.metrics)] == [1, 2]
+    assert "goal_distance_precise_tanh" in b.run.command.read_text()
+    with pytest.raises(CampaignError, match="already exists"):
+        campaign.branch(b, p, at=2)
+
+    # `start` continues the branch from iteration 2 under its own config.
+    proc = campaign.start(b, budget_s=600, nice=0, threads=1, python=sys.executable)
+    wait_for(lambda: ckpt_iteration(b.run.latest) >= 4, "2 iterations of the branch")
+    assert campaign.stop(b)
+    proc.wait()
+    body = rows(b.run.metrics)
+    assert [int(r["iteration"]) for r in body][:4] == [1, 2, 3, 4]
+    src_rows = rows(p.run.metrics)[:2]  # the shared history, under the source's columns
+    assert [{k: r[k] for k in src_rows[0]} for r in body[:2]] == src_rows
+    assert body[0]["reward/goal_distance_precise_tanh"] == ""
+    # The continued run kept the branch's config (the trainer rewrites it from the env's own).
+    doc = tomllib.loads(b.run.config.read_text())
+    assert doc["reward"]["weights"]["goal_distance_precise_tanh"] == 2.0 and doc["runner"]["run_name"] == "b"

@@ -8,6 +8,7 @@ the repository, and the next day, on a fresh clone, `start` picks it up from tha
     python -m stairdog.campaign status   [--campaign NAME]
     python -m stairdog.campaign snapshot [--campaign NAME] [--stop] [--check]
     python -m stairdog.campaign stop     [--campaign NAME]
+    python -m stairdog.campaign branch   --campaign NAME --from SOURCE [--at ITERATION]
 
 (`tools/campaign.sh` is the same.) A campaign is a file `campaigns/<NAME>.toml` (see
 `CampaignCfg`); `campaigns/current` names the default. `start` continues, in this order:
@@ -26,6 +27,13 @@ resume from it appends cleanly), `config.toml`, `command.txt`, `sessions.csv` (o
 `curve.png`, and `README.md` with the campaign's table. `--check` first runs the quick test-stairs
 check (`eval`, 20 episodes a cell) on the snapshot's checkpoint if the last check is older than
 `check_every_env_steps`.
+
+`branch` makes an A/B arm: campaign NAME's run starts as a copy of campaign SOURCE's at an
+iteration (its run folder's `model_<it>.pt`, or the snapshot's milestone or `latest.pt`): the
+weights, optimizer, learning rate, curriculum levels and RNG of that iteration, the metrics
+through it, the shared history's milestones, and NAME's own config resolved, with every key that
+differs from SOURCE's run printed and written into `command.txt`. `start --campaign NAME` then
+continues it, so the two arms differ only in those keys.
 """
 
 from __future__ import annotations
@@ -469,6 +477,103 @@ def _keep_milestones(p: Paths, out: Path) -> None:
             atomic_write_bytes(out / f.name, f.read_bytes())
 
 
+def _flat(doc: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for k, v in doc.items():
+        if isinstance(v, dict):
+            out.update(_flat(v, f"{prefix}{k}."))
+        else:
+            out[f"{prefix}{k}"] = v
+    return out
+
+
+def config_diff(old_text: str, new_text: str) -> list[str]:
+    """`key: old -> new` for every key of two resolved configs that differs (missing: `-`), the
+    run's own name and folder left out."""
+    a, b = _flat(tomllib.loads(old_text)), _flat(tomllib.loads(new_text))
+    skip = {"runner.run_name", "runner.runs_dir"}
+    return [f"{k}: {a.get(k, '-')!r} -> {b.get(k, '-')!r}" for k in sorted(set(a) | set(b) - skip) if k not in skip and a.get(k) != b.get(k)]
+
+
+def _branch_source(src: Paths, at: int | None) -> Path:
+    """The source campaign's checkpoint of iteration `at` (None: its newest): from its run folder
+    on this machine, else from its committed snapshot."""
+    if at is None:
+        for cand in (src.run.latest, src.snap / "latest.pt"):
+            if cand.is_file():
+                return cand
+        raise CampaignError(f"campaign {src.cfg.name}: no checkpoint in {src.run.checkpoints} or {src.snap}")
+    cands = [src.run.checkpoints / f"model_{at}.pt", src.snap / "milestones" / f"model_{at}.pt"]
+    cands += [c for c in (src.run.latest, src.snap / "latest.pt") if c.is_file() and int(load_checkpoint(c)[1]["iteration"]) == at]
+    for cand in cands:
+        if cand.is_file():
+            return cand
+    have = sorted({_iteration(f.name) for d in (src.run.checkpoints, src.snap / "milestones") for f in d.glob("model_*.pt")})
+    raise CampaignError(f"campaign {src.cfg.name}: no checkpoint of iteration {at} (have: {', '.join(map(str, have)) or 'none'})")
+
+
+def branch(p: Paths, src: Paths, at: int | None = None) -> dict[str, Any]:
+    """Start campaign `p`'s run as a branch of campaign `src`'s at iteration `at` (None: its
+    newest checkpoint): the same weights, optimizer, learning rate, curriculum levels and RNG,
+    the metrics through that iteration, and `p`'s own config, so that `start` continues it and
+    the A/B arms differ only in what the two configs do. Returns the iteration, env steps and the
+    config keys that differ from the source run's."""
+    if p.run.root.exists():
+        raise CampaignError(f"campaign {p.cfg.name}: its run {p.run.root} already exists; a branch makes a new run")
+    if p.cfg.name == src.cfg.name or p.cfg.run == src.cfg.run:
+        raise CampaignError(f"campaign {p.cfg.name}: a branch needs another campaign and run than its source")
+    ckpt = _branch_source(src, at)
+    _, payload = load_checkpoint(ckpt)
+    it, steps = int(payload["iteration"]), int(payload["env_steps"])
+    metrics = next((m for m in (src.run.metrics, src.snap / "metrics.csv") if m.is_file()), None)
+    if metrics is None:
+        raise CampaignError(f"campaign {src.cfg.name}: no metrics.csv in {src.run.root} or {src.snap}")
+    text = metrics_through(metrics, it)
+    body = list(csv.DictReader(io.StringIO(text)))
+    last = body[-1].get("iteration", "") if body else ""
+    if last != str(it):
+        raise CampaignError(f"{metrics}: ends at iteration {last or 'none'}, not the branch point {it}")
+    src_config = next((c for c in (src.run.config, src.snap / "config.toml") if c.is_file()), None)
+    if src_config is None:
+        raise CampaignError(f"campaign {src.cfg.name}: no config.toml in {src.run.root} or {src.snap}")
+
+    # The branch's config, resolved as the trainer resolves a fresh run's (the env writes its
+    # tables, then the learner's), with the source's run folder.
+    from stairdog.config import ConfigError, load_config, resolved_config_text
+    from stairdog.train import native_env
+
+    cfg_path = p.root / p.cfg.config
+    try:
+        cfg = load_config(cfg_path)
+        env = native_env(str(cfg.path), 1, seed=0, threads=1)
+    except (ConfigError, ValueError) as e:
+        raise CampaignError(f"campaign {p.cfg.name}: {e}") from e
+    old_text = src_config.read_text(encoding="utf-8")
+    # What `start` and the command line set on the source run (its folder, iteration cap, threads,
+    # device) carries over; every other key comes from the branch's config.
+    src_runner = tomllib.loads(old_text).get("runner", {})
+    carried = {k: src_runner[k] for k in ("runs_dir", "max_iterations", "threads", "device") if k in src_runner}
+    runner = dataclasses.replace(cfg.runner, run_name=p.cfg.run, **carried)
+    new_text = resolved_config_text(env.config_toml, cfg.ppo, runner)
+    diff = config_diff(old_text, new_text)
+
+    run = p.run
+    run.checkpoints.mkdir(parents=True)
+    data = ckpt.read_bytes()
+    atomic_write_bytes(run.checkpoints / f"model_{it}.pt", data)
+    atomic_write_bytes(run.latest, data)
+    # The shared history's milestones, so that the branch's snapshot keeps them too.
+    for m in (src.snap / "milestones").glob("model_*.pt"):
+        if 0 < _iteration(m.name) < it:
+            shutil.copyfile(m, run.checkpoints / m.name)
+    atomic_write_text(run.metrics, text)
+    atomic_write_text(run.config, new_text)
+    lines = [f"# branched from campaign {src.cfg.name} ({ckpt}) at iteration {it}, {steps} env steps, by `python -m stairdog.campaign branch`"]
+    lines += [f"#   {d}" for d in diff] or ["#   (no config key differs: a replicate)"]
+    atomic_write_text(run.command, "\n".join(lines) + "\n")
+    return {"iteration": it, "env_steps": steps, "from": str(ckpt), "run": str(run.root), "differs": diff}
+
+
 def _iteration(name: str) -> int:
     """`model_<it>.pt` -> it (-1 for another name)."""
     try:
@@ -642,7 +747,7 @@ def status(p: Paths) -> dict[str, Any]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m stairdog.campaign", description=__doc__.splitlines()[0])
-    ap.add_argument("action", choices=["start", "status", "snapshot", "stop"])
+    ap.add_argument("action", choices=["start", "status", "snapshot", "stop", "branch"])
     ap.add_argument("--campaign", help="campaigns/<NAME>.toml (default: the name in campaigns/current)")
     ap.add_argument("--budget-s", type=int, help="start: wall-clock budget, s (default: the campaign's budget_s)")
     ap.add_argument("--nice", type=int, help="start: niceness (default: the campaign's)")
@@ -651,6 +756,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--check", action="store_true", help="snapshot: run the quick test-stairs check when due")
     ap.add_argument("--eval-bin", help="snapshot --check: the eval binary (default: cargo run --release --bin eval)")
     ap.add_argument("--foreground", action="store_true", help="start: wait for the trainer (for tests and scripts)")
+    ap.add_argument("--from", dest="source", help="branch: the source campaign whose run --campaign's run branches from")
+    ap.add_argument("--at", type=int, help="branch: the source's iteration (default: its newest checkpoint)")
     args = ap.parse_args(argv)
     try:
         root = repo_root()
@@ -667,6 +774,10 @@ def main(argv: list[str] | None = None) -> int:
             print(json.dumps(status(p), indent=2))
         elif args.action == "stop":
             print("stopped" if stop(p) else "not running")
+        elif args.action == "branch":
+            if not args.source:
+                raise CampaignError("branch needs --from SOURCE_CAMPAIGN")
+            print(json.dumps(branch(p, Paths(root, load_campaign(args.source, root)), args.at), indent=2))
         else:
             if args.stop:
                 stop(p)

@@ -491,8 +491,8 @@ def config_diff(old_text: str, new_text: str) -> list[str]:
     """`key: old -> new` for every key of two resolved configs that differs (missing: `-`), the
     run's own name and folder left out."""
     a, b = _flat(tomllib.loads(old_text)), _flat(tomllib.loads(new_text))
-    skip = {"runner.run_name", "runner.runs_dir"}
-    return [f"{k}: {a.get(k, '-')!r} -> {b.get(k, '-')!r}" for k in sorted(set(a) | set(b) - skip) if k not in skip and a.get(k) != b.get(k)]
+    keys = (set(a) | set(b)) - {"runner.run_name", "runner.runs_dir"}
+    return [f"{k}: {a.get(k, '-')!r} -> {b.get(k, '-')!r}" for k in sorted(keys) if a.get(k) != b.get(k)]
 
 
 def _branch_source(src: Paths, at: int | None) -> Path:
@@ -503,10 +503,12 @@ def _branch_source(src: Paths, at: int | None) -> Path:
             if cand.is_file():
                 return cand
         raise CampaignError(f"campaign {src.cfg.name}: no checkpoint in {src.run.checkpoints} or {src.snap}")
-    cands = [src.run.checkpoints / f"model_{at}.pt", src.snap / "milestones" / f"model_{at}.pt"]
-    cands += [c for c in (src.run.latest, src.snap / "latest.pt") if c.is_file() and int(load_checkpoint(c)[1]["iteration"]) == at]
-    for cand in cands:
+    for cand in (src.run.checkpoints / f"model_{at}.pt", src.snap / "milestones" / f"model_{at}.pt"):
         if cand.is_file():
+            return cand
+    # A snapshot's latest.pt is the only copy of its iteration on a fresh clone.
+    for cand in (src.run.latest, src.snap / "latest.pt"):
+        if cand.is_file() and int(load_checkpoint(cand)[1]["iteration"]) == at:
             return cand
     have = sorted({_iteration(f.name) for d in (src.run.checkpoints, src.snap / "milestones") for f in d.glob("model_*.pt")})
     raise CampaignError(f"campaign {src.cfg.name}: no checkpoint of iteration {at} (have: {', '.join(map(str, have)) or 'none'})")

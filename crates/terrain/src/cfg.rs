@@ -1,7 +1,7 @@
 //! `TerrainCfg`: the training level ranges and test tables of every terrain kind, walls, spawn
 //! and goal rules. All of it is data; generators never branch on level numbers.
 
-use crate::kind::{PyramidSense, TurnChoice};
+use crate::kind::{LengthRule, PyramidSense, TurnChoice};
 use crate::levels::{LShapedLevel, PyramidLevel, SpiralLevel, StraightLevel};
 use serde::{Deserialize, Serialize};
 
@@ -172,6 +172,10 @@ pub struct LShapedCfg {
     pub test: Vec<LShapedLevel>,
     /// Side walls along both flights and the landings, and an end wall. Default true.
     pub walls: bool,
+    /// Training: the second flight's length, `"level"` (easy to hard with the level) or
+    /// `"uniform"` (per terrain, uniform between easy's and hard's, at every level). The test
+    /// table is not affected. Default `"level"`.
+    pub train_length: LengthRule,
 }
 
 impl Default for LShapedCfg {
@@ -215,6 +219,7 @@ impl Default for LShapedCfg {
                 })
                 .collect(),
             walls: true,
+            train_length: LengthRule::Level,
         }
     }
 }
@@ -233,6 +238,10 @@ pub struct SpiralCfg {
     /// Test levels. Default: risers 0.04..0.14 m, treads 0.27/0.33 m, widths 1.45..1.95 m,
     /// columns 0.25..0.45 m, 0.25..0.5 revolutions, landing 1.1 m, alternating handedness.
     pub test: Vec<SpiralLevel>,
+    /// Training: the revolutions, `"level"` (easy to hard with the level) or `"uniform"` (per
+    /// terrain, uniform between easy's and hard's, at every level). The test table is not
+    /// affected. Default `"level"`.
+    pub train_length: LengthRule,
 }
 
 impl Default for SpiralCfg {
@@ -274,6 +283,7 @@ impl Default for SpiralCfg {
                     },
                 })
                 .collect(),
+            train_length: LengthRule::Level,
         }
     }
 }

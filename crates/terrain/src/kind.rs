@@ -86,6 +86,19 @@ pub enum TurnChoice {
     Right,
 }
 
+/// How a training level sets its flight length (the L's second flight, the spiral's revolutions).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LengthRule {
+    /// Interpolated between the easy and hard rows with the level, like the riser (the paper's
+    /// curriculum: longer with difficulty).
+    #[default]
+    Level,
+    /// Drawn from each terrain's seed, uniform between the easy and hard rows' lengths, at every
+    /// level (ours): low risers also come with long flights, as on the test stairs.
+    Uniform,
+}
+
 /// Which sense a pyramid is built in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]

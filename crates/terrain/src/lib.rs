@@ -57,7 +57,7 @@ pub use cfg::{
     GoalCfg, LShapedCfg, PyramidCfg, SpawnCfg, SpiralCfg, StraightCfg, TerrainCfg, WallCfg,
 };
 pub use error::TerrainError;
-pub use kind::{PyramidSense, TerrainKind, Turn, TurnChoice};
+pub use kind::{LengthRule, PyramidSense, TerrainKind, Turn, TurnChoice};
 pub use levels::{LShapedLevel, Lerp, PyramidLevel, SpiralLevel, StraightLevel};
 pub use mesh::TriMesh;
 pub use params::{LevelSpec, ShapeParams, StairParams};

@@ -3,7 +3,7 @@
 
 use crate::cfg::TerrainCfg;
 use crate::error::TerrainError;
-use crate::kind::{PyramidSense, TerrainKind, Turn, TurnChoice};
+use crate::kind::{LengthRule, PyramidSense, TerrainKind, Turn, TurnChoice};
 use crate::levels::Lerp;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -229,7 +229,16 @@ pub(crate) fn resolve(
         }
         TerrainKind::LShaped => {
             let c = &cfg.lshaped;
-            let l = row(kind, spec, difficulty, &c.easy, &c.hard, &c.test)?;
+            let mut l = row(kind, spec, difficulty, &c.easy, &c.hard, &c.test)?;
+            let turn = draw_turn(l.turn, &mut rng);
+            if let Some(m) = drawn_length(
+                c.train_length,
+                spec,
+                [c.easy.second_flight_m, c.hard.second_flight_m],
+                &mut rng,
+            ) {
+                l.second_flight_m = m;
+            }
             v.flight(l.riser_m, l.tread_m, l.width_m)?;
             v.at_least_one("first_steps", l.first_steps)?;
             v.non_negative("second_flight_m", l.second_flight_m)?;
@@ -237,7 +246,6 @@ pub(crate) fn resolve(
             let second = (l.second_flight_m / l.tread_m).round();
             v.at_most("second_flight_m", l.second_flight_m, second, "steps")?;
             let second_steps = second as usize;
-            let turn = draw_turn(l.turn, &mut rng);
             let shape = ShapeParams::LShaped {
                 first_steps: l.first_steps,
                 second_steps,
@@ -254,14 +262,17 @@ pub(crate) fn resolve(
             ))
         }
         TerrainKind::Spiral => {
-            let l = row(
-                kind,
+            let c = &cfg.spiral;
+            let mut l = row(kind, spec, difficulty, &c.easy, &c.hard, &c.test)?;
+            let turn = draw_turn(l.turn, &mut rng);
+            if let Some(r) = drawn_length(
+                c.train_length,
                 spec,
-                difficulty,
-                &cfg.spiral.easy,
-                &cfg.spiral.hard,
-                &cfg.spiral.test,
-            )?;
+                [c.easy.revolutions, c.hard.revolutions],
+                &mut rng,
+            ) {
+                l.revolutions = r;
+            }
             v.flight(l.riser_m, l.tread_m, l.width_m)?;
             v.positive("column_radius_m", l.column_radius_m)?;
             v.positive("revolutions", l.revolutions)?;
@@ -298,7 +309,6 @@ pub(crate) fn resolve(
                     ),
                 ));
             }
-            let turn = draw_turn(l.turn, &mut rng);
             let shape = ShapeParams::Spiral {
                 column_radius_m: l.column_radius_m,
                 outer_radius_m: l.column_radius_m + l.width_m,
@@ -342,6 +352,24 @@ fn row<T: Lerp + Clone>(
                 })
         }
         (LevelSpec::Train { .. }, None) => unreachable!("training levels always have a difficulty"),
+    }
+}
+
+/// A training terrain's flight length under [`LengthRule::Uniform`]: uniform between the easy
+/// and hard rows' `ends`, from the terrain's seed. `None` (keep the level's) otherwise. Drawn
+/// after the turn, so a seed's turn is the same under either rule.
+fn drawn_length(
+    rule: LengthRule,
+    spec: LevelSpec,
+    ends: [f32; 2],
+    rng: &mut impl Rng,
+) -> Option<f32> {
+    match (rule, spec) {
+        (LengthRule::Uniform, LevelSpec::Train { .. }) => {
+            let u: f32 = rng.random();
+            Some(ends[0] * (1.0 - u) + ends[1] * u)
+        }
+        _ => None,
     }
 }
 
@@ -461,6 +489,69 @@ mod tests {
         assert_eq!(last.difficulty, Some(1.0));
         assert_eq!((first.riser_m, first.width_m, first.steps), (0.02, 2.0, 4));
         assert_eq!((last.riser_m, last.width_m, last.steps), (0.12, 1.4, 12));
+    }
+
+    fn uniform(mut cfg: TerrainCfg) -> TerrainCfg {
+        cfg.lshaped.train_length = LengthRule::Uniform;
+        cfg.spiral.train_length = LengthRule::Uniform;
+        cfg
+    }
+
+    fn second_steps(p: &StairParams) -> usize {
+        let ShapeParams::LShaped { second_steps, .. } = p.shape else {
+            panic!("not an L")
+        };
+        second_steps
+    }
+
+    fn revolutions(p: &StairParams) -> f32 {
+        let ShapeParams::Spiral { revolutions, .. } = p.shape else {
+            panic!("not a spiral")
+        };
+        revolutions
+    }
+
+    #[test]
+    fn uniform_length_gives_short_and_long_flights_at_every_training_level() {
+        let (level, uni) = (TerrainCfg::default(), uniform(TerrainCfg::default()));
+        for lv in [0, 4, 9] {
+            let spec = LevelSpec::Train { level: lv };
+            let ls: Vec<_> = (0..64)
+                .map(|s| resolve(TerrainKind::LShaped, spec, &uni, s).unwrap())
+                .collect();
+            let steps: Vec<usize> = ls.iter().map(second_steps).collect();
+            // Easy has no second flight, hard 3.0 m = 10 treads of 0.3 m.
+            assert!(*steps.iter().min().unwrap() <= 1, "level {lv}: {steps:?}");
+            assert!(*steps.iter().max().unwrap() >= 9, "level {lv}: {steps:?}");
+            let by_level = resolve(TerrainKind::LShaped, spec, &level, 0).unwrap();
+            for p in &ls {
+                // Only the length moves: riser, width and first flight follow the level.
+                assert_eq!((p.riser_m, p.width_m), (by_level.riser_m, by_level.width_m));
+            }
+            let revs: Vec<f32> = (0..64)
+                .map(|s| revolutions(&resolve(TerrainKind::Spiral, spec, &uni, s).unwrap()))
+                .collect();
+            let (lo, hi) = revs
+                .iter()
+                .fold((f32::MAX, f32::MIN), |(a, b), &r| (a.min(r), b.max(r)));
+            assert!(lo >= 0.2 - 1e-6 && hi <= 0.5 + 1e-6, "level {lv}: {lo}..{hi}");
+            assert!(lo < 0.26 && hi > 0.44, "level {lv}: {lo}..{hi}");
+        }
+    }
+
+    #[test]
+    fn uniform_length_keeps_each_seeds_turn_and_leaves_the_test_levels_alone() {
+        let (level, uni) = (TerrainCfg::default(), uniform(TerrainCfg::default()));
+        for kind in [TerrainKind::LShaped, TerrainKind::Spiral] {
+            for s in 0..16 {
+                let spec = LevelSpec::Train { level: 3 };
+                let (a, b) = (resolve(kind, spec, &level, s), resolve(kind, spec, &uni, s));
+                assert_eq!(a.unwrap().turn(), b.as_ref().unwrap().turn(), "{kind} seed {s}");
+                assert_eq!(b.unwrap(), resolve(kind, spec, &uni, s).unwrap(), "seeded");
+                let test = LevelSpec::Test { level: 2 };
+                assert_eq!(resolve(kind, test, &level, s), resolve(kind, test, &uni, s));
+            }
+        }
     }
 
     #[test]

@@ -534,7 +534,10 @@ mod tests {
             let (lo, hi) = revs
                 .iter()
                 .fold((f32::MAX, f32::MIN), |(a, b), &r| (a.min(r), b.max(r)));
-            assert!(lo >= 0.2 - 1e-6 && hi <= 0.5 + 1e-6, "level {lv}: {lo}..{hi}");
+            assert!(
+                lo >= 0.2 - 1e-6 && hi <= 0.5 + 1e-6,
+                "level {lv}: {lo}..{hi}"
+            );
             assert!(lo < 0.26 && hi > 0.44, "level {lv}: {lo}..{hi}");
         }
     }
@@ -546,7 +549,11 @@ mod tests {
             for s in 0..16 {
                 let spec = LevelSpec::Train { level: 3 };
                 let (a, b) = (resolve(kind, spec, &level, s), resolve(kind, spec, &uni, s));
-                assert_eq!(a.unwrap().turn(), b.as_ref().unwrap().turn(), "{kind} seed {s}");
+                assert_eq!(
+                    a.unwrap().turn(),
+                    b.as_ref().unwrap().turn(),
+                    "{kind} seed {s}"
+                );
                 assert_eq!(b.unwrap(), resolve(kind, spec, &uni, s).unwrap(), "seeded");
                 let test = LevelSpec::Test { level: 2 };
                 assert_eq!(resolve(kind, test, &level, s), resolve(kind, test, &uni, s));

@@ -15,22 +15,45 @@ from stairdog.analysis.mcap_read import Episode
 L_LINE = np.array([[-1.5, 0.0, 0.0], [0.5, 0.0, 0.2], [0.5, -3.0, 0.6]])
 
 
+def _off(x, y):
+    """Horizontal distance from L_LINE (what eval records as `centerline_distance_m`)."""
+    p, q = L_LINE[:-1, :2], L_LINE[1:, :2]
+    d = q - p
+    t = np.clip(((np.array([x, y]) - p) * d).sum(axis=1) / (d * d).sum(axis=1), 0.0, 1.0)
+    return float(np.linalg.norm(p + t[:, None] * d - np.array([x, y]), axis=1).min())
+
+
 def episode(path_xy, end_reason, speeds, goal_distance, success=False, terrain="lshaped", level=2):
-    """A recorded episode whose base follows `path_xy` at 50 Hz."""
+    """A recording of one episode as eval writes it: a step record per control step (50 Hz) along
+    `path_xy`, then the end record (done, end reason, final goal distance, no speed)."""
     ep = Episode(index=0, terrain=terrain, level=level, centerline=L_LINE)
     ep.base_xyz = [(x, y, 0.3) for x, y in path_xy]
     n = len(path_xy)
     ep.steps = [
         {
             "episode": 7,
-            "t_s": 0.02 * i,
+            "t_s": 0.02 * (i + 1),
             "speed_mps": speeds[i],
             "goal_distance_m": goal_distance,
-            "success": success and i == n - 1,
-            "end_reason": end_reason if i == n - 1 else None,
+            "centerline_distance_m": _off(x, y),
+            "done": False,
+            "success": False,
+            "end_reason": None,
         }
-        for i in range(n)
+        for i, (x, y) in enumerate(path_xy)
     ]
+    ep.steps.append(
+        {
+            "episode": 7,
+            "t_s": 0.02 * n,
+            "speed_mps": 0.0,
+            "goal_distance_m": goal_distance,
+            "centerline_distance_m": 0.0,
+            "done": True,
+            "success": success,
+            "end_reason": end_reason,
+        }
+    )
     return ep
 
 
@@ -38,9 +61,16 @@ def line(a, b, n=100):
     return list(zip(np.linspace(a[0], b[0], n), np.linspace(a[1], b[1], n)))
 
 
-def test_off_path_distance_is_to_the_nearest_segment_not_vertex():
-    ep = episode([(-0.5, 0.4), (0.5, -1.5), (1.7, -2.0)], "fall", [0.0] * 3, 1.0)
-    assert failures.off_path_distances(ep) == pytest.approx([0.4, 0.0, 1.2], abs=1e-6)
+def test_distances_and_speeds_come_from_the_step_records_not_the_end_record():
+    ep = episode([(-0.5, 0.4), (0.5, -1.5), (1.7, -2.0)], "fall", [0.5] * 3, 1.0)
+    v = failures.classify(ep)
+    # The largest recorded centerline distance (1.2 m, from the vertical leg's segment, not its
+    # vertices), and the end record's zero speed does not pull the last second's mean down.
+    assert v.max_off_path_m == pytest.approx(1.2, abs=1e-6)
+    assert v.last_second_speed_mps == pytest.approx(0.5)
+    assert v.duration_s == pytest.approx(0.06) and v.end_goal_distance_m == 1.0
+    # An episode that ends on a non-finite physics state is none of the fall or time-out modes.
+    assert failures.classify(episode([(0.0, 0.0)], "non_finite", [0.0], 3.0)).mode == "other"
 
 
 def test_each_mode_from_path_and_end():
@@ -72,8 +102,8 @@ def test_table_counts_each_mode_per_cell():
     text = failures.table(vs)
     rows = [r for r in text.splitlines() if r.startswith("| lshaped")]
     assert rows == [
-        "| lshaped | 1 | 2 | 0 | 0 | 2 | 0 | 0 | 0 |",
-        "| lshaped | 3 | 1 | 0 | 0 | 1 | 0 | 0 | 0 |",
+        "| lshaped | 1 | 2 | 0 | 0 | 2 | 0 | 0 | 0 | 0 |",
+        "| lshaped | 3 | 1 | 0 | 0 | 1 | 0 | 0 | 0 | 0 |",
     ]
 
 

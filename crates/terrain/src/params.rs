@@ -231,14 +231,8 @@ pub(crate) fn resolve(
             let c = &cfg.lshaped;
             let mut l = row(kind, spec, difficulty, &c.easy, &c.hard, &c.test)?;
             let turn = draw_turn(l.turn, &mut rng);
-            if let Some(m) = drawn_length(
-                c.train_length,
-                spec,
-                [c.easy.second_flight_m, c.hard.second_flight_m],
-                &mut rng,
-            ) {
-                l.second_flight_m = m;
-            }
+            let ends = [c.easy.second_flight_m, c.hard.second_flight_m];
+            draw_length(c.train_length, spec, ends, &mut l.second_flight_m, &mut rng);
             v.flight(l.riser_m, l.tread_m, l.width_m)?;
             v.at_least_one("first_steps", l.first_steps)?;
             v.non_negative("second_flight_m", l.second_flight_m)?;
@@ -265,14 +259,8 @@ pub(crate) fn resolve(
             let c = &cfg.spiral;
             let mut l = row(kind, spec, difficulty, &c.easy, &c.hard, &c.test)?;
             let turn = draw_turn(l.turn, &mut rng);
-            if let Some(r) = drawn_length(
-                c.train_length,
-                spec,
-                [c.easy.revolutions, c.hard.revolutions],
-                &mut rng,
-            ) {
-                l.revolutions = r;
-            }
+            let ends = [c.easy.revolutions, c.hard.revolutions];
+            draw_length(c.train_length, spec, ends, &mut l.revolutions, &mut rng);
             v.flight(l.riser_m, l.tread_m, l.width_m)?;
             v.positive("column_radius_m", l.column_radius_m)?;
             v.positive("revolutions", l.revolutions)?;
@@ -355,21 +343,19 @@ fn row<T: Lerp + Clone>(
     }
 }
 
-/// A training terrain's flight length under [`LengthRule::Uniform`]: uniform between the easy
-/// and hard rows' `ends`, from the terrain's seed. `None` (keep the level's) otherwise. Drawn
-/// after the turn, so a seed's turn is the same under either rule.
-fn drawn_length(
+/// Under [`LengthRule::Uniform`], on a training level, replace the level's flight `length` by a
+/// draw uniform between the easy and hard rows' `ends`, from the terrain's seed; otherwise leave
+/// it. Called after the turn is drawn, so a seed's turn is the same under either rule.
+fn draw_length(
     rule: LengthRule,
     spec: LevelSpec,
     ends: [f32; 2],
+    length: &mut f32,
     rng: &mut impl Rng,
-) -> Option<f32> {
-    match (rule, spec) {
-        (LengthRule::Uniform, LevelSpec::Train { .. }) => {
-            let u: f32 = rng.random();
-            Some(ends[0] * (1.0 - u) + ends[1] * u)
-        }
-        _ => None,
+) {
+    if let (LengthRule::Uniform, LevelSpec::Train { .. }) = (rule, spec) {
+        let u: f32 = rng.random();
+        *length = ends[0] * (1.0 - u) + ends[1] * u;
     }
 }
 

@@ -7,12 +7,13 @@ misses" instead of a bare count of falls and time-outs:
 - `success`: reached the goal pose.
 - `short-cut fall` / `short-cut time-out`: the base went more than `--off-path-m` (default
   1.0 m, more than half of every test stair's width) from the centerline in the horizontal
-  plane at some point: the robot left the stairs, e.g. across the open floor beside an L's first
+  plane at some control step (the recording's `centerline_distance_m`): the robot left the stairs, e.g. across the open floor beside an L's first
   flight towards a goal on its second flight (the short-cut the paper describes).
 - `fall on the stairs`: any other fall.
 - `near-miss time-out`: timed out within `--near-m` (default 1.0 m) of the goal, standing still
   (mean speed under `--still-mps`, default 0.1 m/s, over the last second).
 - `time-out`: any other time-out.
+- `other`: any other end (a non-finite physics state).
 
 `--csv FILE` writes one row per episode (the mode and what it was decided from). Exit codes: 0
 written; 2 unreadable file.
@@ -31,7 +32,7 @@ import numpy as np
 
 from stairdog.analysis.mcap_read import Episode, check_crcs, read_episodes
 
-MODES = ["success", "short-cut fall", "fall on the stairs", "short-cut time-out", "near-miss time-out", "time-out"]
+MODES = ["success", "short-cut fall", "fall on the stairs", "short-cut time-out", "near-miss time-out", "time-out", "other"]
 """Every mode, in table order."""
 
 
@@ -63,35 +64,26 @@ class Verdict:
     max_speed_mps: float
 
 
-def off_path_distances(ep: Episode) -> np.ndarray:
-    """Horizontal distance of each recorded base position from the centerline polyline, m."""
-    base = np.asarray(ep.base_xyz, dtype=float).reshape(-1, 3)[:, :2]
-    line = np.asarray(ep.centerline, dtype=float).reshape(-1, 3)[:, :2]
-    if len(base) == 0 or len(line) == 0:
-        return np.zeros(0)
-    if len(line) == 1:
-        return np.linalg.norm(base - line[0], axis=1)
-    p, q = line[:-1], line[1:]
-    d = q - p
-    len2 = np.maximum((d * d).sum(axis=1), 1e-12)
-    t = np.clip(((base[:, None, :] - p[None]) * d[None]).sum(axis=2) / len2[None], 0.0, 1.0)
-    nearest = p[None] + t[..., None] * d[None]
-    return np.linalg.norm(base[:, None, :] - nearest, axis=2).min(axis=1)
-
-
 def classify(ep: Episode, rules: Rules = Rules()) -> Verdict:
-    """The mode of one recorded episode (see the module docstring)."""
+    """The mode of one recorded episode (see the module docstring).
+
+    Distances and speeds come from the per-control-step `/eval/step` records: their
+    `centerline_distance_m` is the terrain's own projection (`Centerline::project`, horizontal).
+    The episode's last record is its end record (`done`), which carries the end reason and the
+    final goal distance but no speed or centerline distance, so it is not a sample of either."""
     if not ep.steps:
         raise ValueError(f"episode {ep.index} has no /eval/step records")
-    reason = ep.end_reason or "unknown"
-    off = off_path_distances(ep)
+    end = ep.steps[-1]
+    reason = end["end_reason"] or "unknown"
+    samples = [s for s in ep.steps if not s.get("done")]
+    off = np.array([s["centerline_distance_m"] for s in samples], dtype=float)
+    speed = np.array([s["speed_mps"] for s in samples], dtype=float)
+    t = np.array([s["t_s"] for s in samples], dtype=float)
+    t_end = float(end["t_s"])
+    last = speed[t >= t_end - 1.0]
     max_off = float(off.max()) if len(off) else 0.0
-    speed = ep.series("speed_mps")
-    t = ep.series("t_s")
-    last = speed[t >= t[-1] - 1.0] if len(t) else speed
     last_speed = float(last.mean()) if len(last) else 0.0
-    # The last record is the step that ended the episode; its goal distance is where it ended.
-    end_goal = float(ep.steps[-1]["goal_distance_m"])
+    end_goal = float(end["goal_distance_m"])
     left = max_off > rules.off_path_m
     if ep.success:
         mode = "success"
@@ -105,14 +97,14 @@ def classify(ep: Episode, rules: Rules = Rules()) -> Verdict:
         else:
             mode = "time-out"
     else:
-        mode = "fall on the stairs" if reason == "non_finite" else "time-out"
+        mode = "other"  # non-finite physics, or a reason this reader does not know
     return Verdict(
         terrain=ep.terrain,
         level=int(ep.level),
-        episode=int(ep.steps[-1].get("episode", ep.index)),
+        episode=int(end.get("episode", ep.index)),
         end_reason=reason,
         mode=mode,
-        duration_s=float(t[-1]) if len(t) else 0.0,
+        duration_s=t_end,
         max_off_path_m=max_off,
         end_goal_distance_m=end_goal,
         last_second_speed_mps=last_speed,

@@ -161,7 +161,7 @@ class FakeVecEnv:
         out["episode/timeout"] = float(truncated[done].mean())
         # Its falls are all tilts, none touching a wall.
         out.update({"episode/fall_base": 0.0, "episode/fall_head": 0.0, "episode/fall_tilt": out["episode/fall"],
-                    "episode/fall_wall": 0.0})
+                    "episode/fall_wall": 0.0, "episode/fall_off_path": 0.0})
         return out
 
     def _reset_envs(self, mask: np.ndarray) -> None:

@@ -56,8 +56,8 @@ def test_tiny_run_writes_a_complete_run_directory(tiny_config, make_env, tmp_pat
         assert all(finite(r[c]) == ended for c in per_episode), r
     if ENV_BACKEND == "fake":  # its 20-step episodes end within every 24-step rollout
         assert all(float(r["episode/count"]) > 0 for r in table)
-    # Fall causes: a fall has at least one of trunk, head and tilt, and may have several.
-    causes = ["episode/fall_base", "episode/fall_head", "episode/fall_tilt"]
+    # Fall causes: a fall has at least one of trunk, head, tilt and off-path, and may have several.
+    causes = ["episode/fall_base", "episode/fall_head", "episode/fall_tilt", "episode/fall_off_path"]
     for r in table:
         if float(r["episode/count"]) > 0:
             fall, got = float(r["episode/fall"]), [float(r[c]) for c in causes]

@@ -47,9 +47,11 @@ FALL_CAUSE_COLUMNS = [
     "episode/fall_head",
     "episode/fall_tilt",
     "episode/fall_wall",
+    "episode/fall_off_path",
 ]
 """Shares of the ended episodes that fell with the trunk or the head on the terrain, or tilted
-past the limit (one fall can have several causes), and that fell touching a wall. Last in the
+past the limit (one fall can have several causes), that fell touching a wall, and that ended
+farther than `task.off_path_fall_m` from the centerline (0 when that is off). Last in the
 header, so that runs begun before they existed resume with empty cells in their old rows."""
 
 

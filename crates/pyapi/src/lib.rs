@@ -312,6 +312,7 @@ fn info_dict<'py>(
         ep.set_item("episode/fall_base", info.fall_base)?;
         ep.set_item("episode/fall_head", info.fall_head)?;
         ep.set_item("episode/fall_tilt", info.fall_tilt)?;
+        ep.set_item("episode/fall_off_path", info.fall_off_path)?;
         ep.set_item("episode/fall_wall", info.fall_wall)?;
     }
     let d = PyDict::new(py);

@@ -440,6 +440,9 @@ impl Env {
             base: cfg.task.terminate_on_base_contact && c.base,
             head: cfg.task.terminate_on_base_contact && c.head,
             tilt: tilt_cos < cfg.task.max_tilt_rad.cos(),
+            off_path: sh.mode == Mode::Train
+                && cfg.task.off_path_fall_m > 0.0
+                && proj.distance > cfg.task.off_path_fall_m,
             wall: c.wall,
         };
         let fell = cause.is_fall();

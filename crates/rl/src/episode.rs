@@ -26,23 +26,26 @@ pub struct FallCause {
     pub head: bool,
     /// The base tilted past `task.max_tilt_rad`.
     pub tilt: bool,
+    /// Training only: the base was farther than `task.off_path_fall_m` from the centerline.
+    pub off_path: bool,
     /// Some robot part touched a wall piece on that step (a note on the fall, not a cause).
     pub wall: bool,
 }
 
 impl FallCause {
-    /// Whether any of the three fall conditions holds (the wall flag alone is not a fall).
+    /// Whether any of the four fall conditions holds (the wall flag alone is not a fall).
     pub fn is_fall(&self) -> bool {
-        self.base || self.head || self.tilt
+        self.base || self.head || self.tilt || self.off_path
     }
 
-    /// The conditions that held, `+`-joined in the order base, head, tilt, then `wall` if a
-    /// wall was touched (`base+tilt`, `head+wall`); empty when none did.
+    /// The conditions that held, `+`-joined in the order base, head, tilt, off_path, then `wall`
+    /// if a wall was touched (`base+tilt`, `head+wall`); empty when none did.
     pub fn label(&self) -> String {
         [
             (self.base, "base"),
             (self.head, "head"),
             (self.tilt, "tilt"),
+            (self.off_path, "off_path"),
             (self.wall, "wall"),
         ]
         .into_iter()
@@ -217,6 +220,10 @@ mod tests {
                 tilt: true,
                 ..Default::default()
             },
+            FallCause {
+                off_path: true,
+                ..Default::default()
+            },
         ] {
             assert!(cause.is_fall(), "{cause:?}");
         }
@@ -229,9 +236,10 @@ mod tests {
             base: true,
             head: true,
             tilt: true,
+            off_path: true,
             wall: true,
         };
-        assert_eq!(all.label(), "base+head+tilt+wall");
+        assert_eq!(all.label(), "base+head+tilt+off_path+wall");
         let tilt_wall = FallCause {
             tilt: true,
             wall: true,

@@ -31,6 +31,8 @@ pub struct StepInfo {
     pub fall_head: f32,
     /// See `fall_base`.
     pub fall_tilt: f32,
+    /// See `fall_base` (training with `task.off_path_fall_m` only).
+    pub fall_off_path: f32,
     /// See `fall_base`.
     pub fall_wall: f32,
     /// Mean level over all envs (after this step's promotions).
@@ -271,6 +273,7 @@ impl VecEnv {
             info.fall_base += ep.fall.base as u32 as f32;
             info.fall_head += ep.fall.head as u32 as f32;
             info.fall_tilt += ep.fall.tilt as u32 as f32;
+            info.fall_off_path += ep.fall.off_path as u32 as f32;
             info.fall_wall += ep.fall.wall as u32 as f32; // all false unless it fell
         }
         if info.count > 0 {
@@ -283,6 +286,7 @@ impl VecEnv {
             info.fall_base *= k;
             info.fall_head *= k;
             info.fall_tilt *= k;
+            info.fall_off_path *= k;
             info.fall_wall *= k;
         }
         let mut level_sum = 0usize;

@@ -394,3 +394,53 @@ fn the_rust_defaults_are_the_shipped_stage1_config() {
     }
     assert_eq!(defaults, shipped);
 }
+
+#[test]
+fn an_off_path_limit_ends_training_episodes_as_falls_and_never_applies_in_evaluation() {
+    // Training spawns are up to 0.3 m off the centerline: a 0.1 mm limit ends (almost) every
+    // episode on its first step, filed as an off-path fall; with the limit off none ends.
+    let n = 6;
+    let a = vec![0.0f32; n * 12];
+    for limit in [0.0, 1e-4] {
+        let mut cfg = cfg_for(TerrainKind::Straight);
+        cfg.task.off_path_fall_m = limit;
+        let mut v = VecEnv::new(cfg, n, 11, 1).unwrap();
+        let mut b = bufs(&v);
+        v.reset(&mut b.obs).unwrap();
+        let info = v
+            .step(&a, &mut b.obs, &mut b.rew, &mut b.term, &mut b.trunc)
+            .unwrap();
+        if limit == 0.0 {
+            assert!(b.term.iter().all(|t| !t) && info.count == 0, "{info:?}");
+        } else {
+            assert!(b.term.iter().all(|&t| t), "{:?}", b.term);
+            assert!((info.fall - 1.0).abs() < 1e-6 && (info.fall_off_path - 1.0).abs() < 1e-6);
+            assert!(
+                v.finished()
+                    .all(|e| e.fall.off_path && e.fall.label() == "off_path")
+            );
+        }
+    }
+    // The same limit in evaluation (the paper's spawn, also up to 0.3 m off the line): no end.
+    let mut cfg = cfg_for(TerrainKind::Straight);
+    cfg.task.off_path_fall_m = 1e-4;
+    let dim = VecEnv::new(cfg.clone(), 1, 0, 1).unwrap().obs_dim();
+    let model = stairdog_sim::RobotModel::go2().unwrap();
+    let spec = stairdog_terrain::LevelSpec::Test { level: 0 };
+    let bank =
+        stairdog_rl::bank::TerrainBank::single(&cfg, TerrainKind::Straight, spec, 1, 3).unwrap();
+    let sh = stairdog_rl::env::Shared::new(cfg, model, bank, stairdog_rl::Mode::Eval).unwrap();
+    let mut obs = vec![0.0f32; dim];
+    for seed in 0..4 {
+        let mut env = stairdog_rl::Env::new(&sh, 0, seed);
+        let out = env.step(&sh, &[0.0; 12], &mut obs);
+        assert!(!out.terminated && !out.truncated, "seed {seed}: {out:?}");
+        let off = sh
+            .bank
+            .get(0, 0, 0)
+            .terrain
+            .centerline()
+            .project(env.state().base_pos[0], env.state().base_pos[1]);
+        assert!(off.distance > 1e-4, "seed {seed} spawned on the line");
+    }
+}

@@ -79,6 +79,7 @@ impl EnvCfg {
         positive("task.goal_yaw_tolerance_rad", t.goal_yaw_tolerance_rad)?;
         positive("task.max_tilt_rad", t.max_tilt_rad)?;
         non_negative("task.spawn_clearance_m", t.spawn_clearance_m)?;
+        non_negative("task.off_path_fall_m", t.off_path_fall_m)?;
         count("task.variants_per_level", t.variants_per_level, 64)?;
         require(
             !t.balance_turns || t.variants_per_level.is_multiple_of(2),
@@ -202,6 +203,13 @@ pub struct TaskCfg {
     /// same step (rsl_rl's `init_at_random_ep_len`). A first episode cut short this way moves
     /// the curriculum only if it reached its goal. Default true.
     pub random_first_episode_length: bool,
+    /// Ours, training only: the episode ends as a fall when the base is farther than this from
+    /// the stair centerline, m (horizontal; `0` turns it off). The approach before the first riser
+    /// has no walls, so a policy can leave it sideways and run at the goal across the open floor
+    /// (the paper's short-cut); this ends such an episode where it leaves the path instead of where
+    /// it later falls. The spawn is at most `terrain.spawn.train_lateral_m` (0.3 m) off the line,
+    /// so a limit must be above that. Evaluation never applies it. Default 0 (off).
+    pub off_path_fall_m: f32,
 }
 
 impl Default for TaskCfg {
@@ -217,6 +225,7 @@ impl Default for TaskCfg {
             balance_turns: false,
             spawn_clearance_m: 0.02,
             random_first_episode_length: true,
+            off_path_fall_m: 0.0,
         }
     }
 }

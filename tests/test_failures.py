@@ -69,6 +69,10 @@ def test_distances_and_speeds_come_from_the_step_records_not_the_end_record():
     assert v.max_off_path_m == pytest.approx(1.2, abs=1e-6)
     assert v.last_second_speed_mps == pytest.approx(0.5)
     assert v.duration_s == pytest.approx(0.06) and v.end_goal_distance_m == 1.0
+    # The recorded distance, not one re-projected from the base positions: moved onto the line,
+    # the positions alone would say 0.
+    ep.base_xyz = [(-1.0, 0.0, 0.3)] * len(ep.base_xyz)
+    assert failures.classify(ep).max_off_path_m == pytest.approx(1.2, abs=1e-6)
     # An episode that ends on a non-finite physics state is none of the fall or time-out modes.
     assert failures.classify(episode([(0.0, 0.0)], "non_finite", [0.0], 3.0)).mode == "other"
 

@@ -41,6 +41,10 @@ pub struct Shared {
     pub qd_soft_limits: [f32; 12],
     /// Train or eval.
     pub mode: Mode,
+    /// Base-to-centerline distance past which an episode ends as an off-path fall, m:
+    /// `task.off_path_fall_m` in training when it is set, else infinite (evaluation never ends
+    /// an episode for it).
+    pub off_path_limit_m: f32,
     /// Accumulate per-phase wall time in every env (for `bench env`; costs a few clock reads per
     /// step).
     pub profile: bool,
@@ -116,6 +120,10 @@ impl Shared {
             q_soft_limits[j] = [mid - half, mid + half];
             qd_soft_limits[j] = model.velocity_limits()[j] * cfg.reward.soft_joint_vel_limit;
         }
+        let off_path_limit_m = match mode {
+            Mode::Train if cfg.task.off_path_fall_m > 0.0 => cfg.task.off_path_fall_m,
+            _ => f32::INFINITY,
+        };
         Ok(Shared {
             cfg,
             model,
@@ -124,6 +132,7 @@ impl Shared {
             default_q,
             q_soft_limits,
             qd_soft_limits,
+            off_path_limit_m,
             mode,
             profile: false,
         })
@@ -440,9 +449,7 @@ impl Env {
             base: cfg.task.terminate_on_base_contact && c.base,
             head: cfg.task.terminate_on_base_contact && c.head,
             tilt: tilt_cos < cfg.task.max_tilt_rad.cos(),
-            off_path: sh.mode == Mode::Train
-                && cfg.task.off_path_fall_m > 0.0
-                && proj.distance > cfg.task.off_path_fall_m,
+            off_path: proj.distance > sh.off_path_limit_m,
             wall: c.wall,
         };
         let fell = cause.is_fall();

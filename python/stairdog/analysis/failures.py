@@ -74,7 +74,7 @@ def classify(ep: Episode, rules: Rules = Rules()) -> Verdict:
     if not ep.steps:
         raise ValueError(f"episode {ep.index} has no /eval/step records")
     end = ep.steps[-1]
-    reason = end["end_reason"] or "unknown"
+    reason = ep.end_reason or "unknown"
     samples = [s for s in ep.steps if not s.get("done")]
     off = np.array([s["centerline_distance_m"] for s in samples], dtype=float)
     speed = np.array([s["speed_mps"] for s in samples], dtype=float)

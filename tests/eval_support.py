@@ -25,7 +25,8 @@ def _cached(tmp_path_factory: pytest.TempPathFactory, name: str) -> tuple[Path, 
 
 
 def eval_binary(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The `eval` executable, built with cargo (a no-op after `cargo test` built it)."""
+    """The `eval` executable, built with cargo in the release profile (a no-op after scripts/test's
+    `cargo test --release` built it)."""
     folder, done = _cached(tmp_path_factory, "eval-bin")
     if done:
         return Path((folder / "path").read_text())
@@ -33,11 +34,11 @@ def eval_binary(tmp_path_factory: pytest.TempPathFactory) -> Path:
     if cargo is None:
         pytest.skip("cargo is not installed")
     proc = subprocess.run(
-        [cargo, "build", "-p", "stairdog-rl", "--bin", "eval", "--message-format=json"],
+        [cargo, "build", "--release", "-p", "stairdog-rl", "--bin", "eval", "--message-format=json"],
         cwd=REPO, capture_output=True, text=True, check=False,
     )
     if proc.returncode != 0:
-        raise RuntimeError(f"cargo build --bin eval failed:\n{proc.stderr[-4000:]}")
+        raise RuntimeError(f"cargo build --release --bin eval failed:\n{proc.stderr[-4000:]}")
     exe = None
     for line in proc.stdout.splitlines():
         msg = json.loads(line)

@@ -234,6 +234,7 @@ def test_sigint_stops_at_a_safe_point_and_a_second_one_during_the_save_is_held(t
     cfg = write_config(tmp_path, runner={"max_iterations": 3, "save_interval": 100})
     real_fsync = os.fsync
     fired = []
+    before = signal.getsignal(signal.SIGINT)  # SIG_IGN, not the default, under `nohup` or `cmd &`
 
     def fsync_with_ctrl_c(fd):
         if not fired:  # a second Ctrl-C arriving while the checkpoint is being written
@@ -252,7 +253,7 @@ def test_sigint_stops_at_a_safe_point_and_a_second_one_during_the_save_is_held(t
     _, ckpt = load_checkpoint(run)
     assert ckpt["iteration"] == 1
     assert not [p for p in (run / "checkpoints").iterdir() if p.name.startswith(".")]  # no temp files left
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # handler restored
+    assert signal.getsignal(signal.SIGINT) is before  # handler restored
 
 
 def test_init_from_copies_the_policy_into_a_fresh_run(tiny_config, make_env, tmp_path):

@@ -51,6 +51,10 @@ pub struct RewardCfg {
     /// its vertical one (legged_gym's rule: 5, i.e. a contact normal more than ~79 degrees from
     /// vertical). Must be finite and > 0. Default 5.0.
     pub stumble_force_ratio: f32,
+    /// Base speed above which `base_speed_excess_l2` (ours) charges, m/s: the horizontal speed in
+    /// the base frame, so a walk to a goal a few metres away is free and a run at the stairs is
+    /// not. Must be finite and >= 0. Default 1.0.
+    pub speed_soft_limit_mps: f32,
     /// Term name -> weight (per second). Zero weights are skipped; an unknown name is an error.
     /// Default: the stage-1 table of [`RewardCfg::stage1_weights`].
     pub weights: BTreeMap<String, f32>,
@@ -101,6 +105,7 @@ impl Default for RewardCfg {
             unclipped_terms: vec!["termination".to_string()],
             joint_vel_excess_cap_rad_s: f32::INFINITY,
             stumble_force_ratio: 5.0,
+            speed_soft_limit_mps: 1.0,
             weights: Self::stage1_weights(),
         }
     }

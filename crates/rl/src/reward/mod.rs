@@ -25,6 +25,7 @@ pub const TERMS: &[(&str, TermFn)] = &[
     ("path_approach_velocity", path_approach_velocity),
     ("base_lin_vel_z_l2", base_lin_vel_z_l2),
     ("base_ang_vel_xy_l2", base_ang_vel_xy_l2),
+    ("base_speed_excess_l2", base_speed_excess_l2),
     ("joint_power_abs", joint_power_abs),
     ("joint_torque_l2", joint_torque_l2),
     ("action_rate_l2", action_rate_l2),
@@ -66,6 +67,12 @@ impl RewardTable {
             return Err(ConfigError::Invalid(format!(
                 "reward.stumble_force_ratio = {} must be finite and > 0",
                 cfg.stumble_force_ratio
+            )));
+        }
+        if !(cfg.speed_soft_limit_mps.is_finite() && cfg.speed_soft_limit_mps >= 0.0) {
+            return Err(ConfigError::Invalid(format!(
+                "reward.speed_soft_limit_mps = {} must be finite and >= 0",
+                cfg.speed_soft_limit_mps
             )));
         }
         let cap = cfg.joint_vel_excess_cap_rad_s;

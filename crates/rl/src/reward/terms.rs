@@ -70,6 +70,15 @@ pub fn base_ang_vel_xy_l2(c: &RewardCtx, _: &RewardCfg) -> f32 {
     c.base_ang_vel_b[0] * c.base_ang_vel_b[0] + c.base_ang_vel_b[1] * c.base_ang_vel_b[1]
 }
 
+/// Base speed excess (ours): (max(0, |v_xy| - speed_soft_limit))^2 of the base-frame horizontal
+/// velocity, m^2/s^2. The navigation terms pay every step, so arriving sooner pays more; this caps
+/// what running earns without charging a walk.
+pub fn base_speed_excess_l2(c: &RewardCtx, p: &RewardCfg) -> f32 {
+    let v = c.base_lin_vel_b[0].hypot(c.base_lin_vel_b[1]);
+    let excess = (v - p.speed_soft_limit_mps).max(0.0);
+    excess * excess
+}
+
 /// Mechanical power: sum |tau * qd| over the 12 joints, W (absolute, so braking earns nothing).
 pub fn joint_power_abs(c: &RewardCtx, _: &RewardCfg) -> f32 {
     c.abs_power_w

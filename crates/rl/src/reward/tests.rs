@@ -297,3 +297,28 @@ fn base_stabilisers_square_the_body_frame_rates() {
     close(base_lin_vel_z_l2(&c, &cfg()), 0.25); // only z
     close(base_ang_vel_xy_l2(&c, &cfg()), 0.25); // 0.09 + 0.16, yaw rate free
 }
+
+#[test]
+fn speed_excess_is_free_up_to_the_soft_limit_and_quadratic_past_it() {
+    let mut c = ctx();
+    let p = cfg(); // speed_soft_limit_mps 1.0
+    c.base_lin_vel_b = [0.6, 0.8, 3.0]; // 1.0 m/s horizontal: at the limit; vertical ignored
+    close(base_speed_excess_l2(&c, &p), 0.0);
+    c.base_lin_vel_b = [-1.2, 1.6, 0.0]; // 2.0 m/s sideways-backwards: 1 m/s over
+    close(base_speed_excess_l2(&c, &p), 1.0);
+    c.base_lin_vel_b = [1.5, 0.0, 0.0];
+    close(base_speed_excess_l2(&c, &p), 0.25);
+    let slow = RewardCfg {
+        speed_soft_limit_mps: 0.5,
+        ..cfg()
+    };
+    close(base_speed_excess_l2(&c, &slow), 1.0);
+    for bad in [-0.1, f32::NAN, f32::INFINITY] {
+        let p = RewardCfg {
+            speed_soft_limit_mps: bad,
+            ..cfg()
+        };
+        let e = RewardTable::new(&p).unwrap_err().to_string();
+        assert!(e.contains("speed_soft_limit_mps"), "{e}");
+    }
+}

@@ -186,6 +186,10 @@ def test_a_branch_continues_the_source_at_its_iteration_with_only_its_config_key
     with pytest.raises(CampaignError, match="no checkpoint of iteration 999"):
         campaign.branch(b, p, at=999)
 
+    # A run written before a config key existed lacks it; the key at its default is no difference.
+    src_text = p.run.config.read_text()
+    assert "speed_soft_limit_mps = 1.0\n" in src_text
+    p.run.config.write_text(src_text.replace("speed_soft_limit_mps = 1.0\n", ""))
     info = campaign.branch(b, p, at=2)
     assert info["iteration"] == 2 and info["env_steps"] == 2 * STEPS_PER_IT
     assert info["differs"] == ["reward.weights.goal_distance_precise_tanh: '-' -> 2.0"]  # weight 0: not written

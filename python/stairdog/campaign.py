@@ -557,7 +557,14 @@ def branch(p: Paths, src: Paths, at: int | None = None) -> dict[str, Any]:
     carried = {k: src_runner[k] for k in ("runs_dir", "max_iterations", "threads", "device") if k in src_runner}
     runner = dataclasses.replace(cfg.runner, run_name=p.cfg.run, **carried)
     new_text = resolved_config_text(env.config_toml, cfg.ppo, runner)
-    diff = config_diff(old_text, new_text)
+    # The source's config resolved by this code too, so that a key added since it was written
+    # (there at its default) is not listed as a difference.
+    try:
+        src_cfg = load_config(src_config)
+        src_env = native_env(str(src_config), 1, seed=0, threads=1)
+    except (ConfigError, ValueError) as e:
+        raise CampaignError(f"campaign {src.cfg.name}: {src_config}: {e}") from e
+    diff = config_diff(resolved_config_text(src_env.config_toml, src_cfg.ppo, src_cfg.runner), new_text)
 
     run = p.run
     run.checkpoints.mkdir(parents=True)

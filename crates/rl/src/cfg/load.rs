@@ -1,4 +1,6 @@
-//! Loading an [`EnvCfg`] from TOML: `base = "other.toml"` inheritance, deep merge, strict keys.
+//! Loading an [`EnvCfg`] from TOML: `base = "other.toml"` inheritance (or `base = ["a.toml",
+//! "b.toml"]`: each base's chain in turn, later over earlier, the file over all), deep merge,
+//! strict keys.
 
 use super::EnvCfg;
 use crate::error::ConfigError;
@@ -95,10 +97,13 @@ fn collect_layers(
         source: e,
     })?;
     let mut table = parse(&text, &label)?;
-    if let Some(base) = take_base(&mut table, &label)? {
+    let bases = take_bases(&mut table, &label)?;
+    if !bases.is_empty() {
         stack.push(canon);
         let dir = path.parent().unwrap_or(Path::new("."));
-        let r = collect_layers(&dir.join(base), stack, out);
+        let r = bases
+            .iter()
+            .try_for_each(|b| collect_layers(&dir.join(b), stack, out));
         stack.pop();
         r?;
     }
@@ -106,16 +111,25 @@ fn collect_layers(
     Ok(())
 }
 
-/// Remove and return `table`'s `base` path, if it has one.
-fn take_base(table: &mut Table, label: &str) -> Result<Option<String>, ConfigError> {
+/// Remove and return `table`'s `base` paths, in merge order: none, one (`base = "a.toml"`) or
+/// several (`base = ["a.toml", "b.toml"]`).
+fn take_bases(table: &mut Table, label: &str) -> Result<Vec<String>, ConfigError> {
+    let bad = || ConfigError::BadKey {
+        path: label.to_string(),
+        key: "base".into(),
+        message: "must be a path string or an array of path strings".into(),
+    };
     match table.remove("base") {
-        None => Ok(None),
-        Some(Value::String(b)) => Ok(Some(b)),
-        Some(_) => Err(ConfigError::BadKey {
-            path: label.to_string(),
-            key: "base".into(),
-            message: "must be a path string".into(),
-        }),
+        None => Ok(vec![]),
+        Some(Value::String(b)) => Ok(vec![b]),
+        Some(Value::Array(items)) => items
+            .into_iter()
+            .map(|v| match v {
+                Value::String(b) => Ok(b),
+                _ => Err(bad()),
+            })
+            .collect(),
+        Some(_) => Err(bad()),
     }
 }
 
@@ -125,10 +139,10 @@ fn apply_base(
     label: &str,
     stack: &mut Vec<PathBuf>,
 ) -> Result<Table, ConfigError> {
-    let Some(base) = take_base(&mut table, label)? else {
-        return Ok(table);
-    };
-    let mut merged = resolve_table(&dir.join(base), stack)?;
+    let mut merged = Table::new();
+    for base in take_bases(&mut table, label)? {
+        merge_into(&mut merged, resolve_table(&dir.join(base), stack)?);
+    }
     merge_into(&mut merged, table);
     Ok(merged)
 }
@@ -262,6 +276,55 @@ mod tests {
         assert_eq!(doc["task"]["episode_length_s"].as_float(), Some(7.0));
         // The env part of the document is what load_config reads.
         assert_eq!(load_config(&b).unwrap().task.episode_length_s, 7.0);
+    }
+
+    #[test]
+    fn several_bases_merge_in_order_under_the_file_and_a_bad_one_is_an_error() {
+        let d = tmpdir("bases");
+        write(
+            &d,
+            "root.toml",
+            "[task]\nepisode_length_s = 9.0\nmax_tilt_rad = 0.9\n",
+        );
+        write(
+            &d,
+            "recipe.toml",
+            "base = \"root.toml\"\n[task]\nmax_tilt_rad = 0.8\n[randomization]\npush_max_mps = 0.1\n",
+        );
+        write(
+            &d,
+            "dr.toml",
+            "[randomization]\nenabled = true\npush_max_mps = 0.5\n",
+        );
+        let p = write(
+            &d,
+            "arm.toml",
+            "base = [\"recipe.toml\", \"dr.toml\"]\n[task]\nepisode_length_s = 11.0\n",
+        );
+        let names: Vec<_> = config_layers(&p)
+            .unwrap()
+            .iter()
+            .map(|(p, _)| p.file_name().unwrap().to_owned())
+            .collect();
+        assert_eq!(names, ["root.toml", "recipe.toml", "dr.toml", "arm.toml"]);
+        let c = load_config(&p).unwrap();
+        assert_eq!(c.task.episode_length_s, 11.0); // the file over its bases
+        assert_eq!(c.task.max_tilt_rad, 0.8); // the first base's chain, its own file over its root
+        assert!(c.randomization.enabled);
+        assert_eq!(c.randomization.push_max_mps, 0.5); // the later base over the earlier
+        let text = "base = [\"recipe.toml\", \"dr.toml\"]\n";
+        assert_eq!(load_config_str(text, &d).unwrap(), {
+            let mut want = c.clone();
+            want.task.episode_length_s = 9.0;
+            want
+        });
+        for bad in ["base = [\"dr.toml\", 3]\n", "base = 3\n"] {
+            let e = load_config_str(bad, &d).unwrap_err().to_string();
+            assert!(
+                e.contains("base") && e.contains("array of path strings"),
+                "{e}"
+            );
+        }
     }
 
     #[test]

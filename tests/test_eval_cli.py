@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import csv
 import json
+import math
 import shutil
 
 import pytest
@@ -13,7 +14,11 @@ import pytest
 from eval_support import recorded_run, run_eval, short_config
 
 COLUMNS = ("terrain,level,riser_m,episodes,success_rate,success_ci_low,success_ci_high,mean_lin_vel_mps,"
-           "climb_rate_mps,pos_error_m,heading_error_rad,mean_power_w,falls,timeouts").split(",")
+           "climb_rate_mps,pos_error_m,heading_error_rad,mean_power_w,falls,timeouts,duty_factor,"
+           "diagonal_support_share,lateral_support_share,calf_contact_share,upper_leg_contact_share,"
+           "base_clearance_m").split(",")
+GAIT_SHARES = ("duty_factor", "diagonal_support_share", "lateral_support_share", "calf_contact_share",
+               "upper_leg_contact_share")
 
 
 def read_csv(path):
@@ -36,6 +41,12 @@ def test_results_files_and_table(tmp_path_factory):
         assert successes + int(r["falls"]) + int(r["timeouts"]) == n  # evaluation stops at the goal
         assert float(r["success_ci_low"]) <= float(r["success_rate"]) <= float(r["success_ci_high"])
         assert float(r["mean_power_w"]) > 0 and float(r["pos_error_m"]) >= 0
+        # Gait shares are fractions (NaN only where no step had exactly two feet down); the base
+        # rides above the terrain under it.
+        for c in GAIT_SHARES:
+            x = float(r[c])
+            assert (0.0 <= x <= 1.0) or (c.endswith("support_share") and math.isnan(x)), (c, r)
+        assert 0.05 < float(r["base_clearance_m"]) < 0.6, r
     doc = json.loads((out / "metrics.json").read_text())
     assert doc["protocol"]["episodes"] == 3 and doc["protocol"]["observation_noise"] is False
     assert len(doc["cells"]) == 4 and doc["interrupted"] is False
@@ -48,6 +59,7 @@ def test_results_files_and_table(tmp_path_factory):
         assert bool(causes - {"wall"}) == (e["end_reason"] == "fall"), e
     stdout = (out.parent / "stdout.txt").read_text()
     assert "| terrain | level |" in stdout and "| spiral | 6 |" in stdout
+    assert "| duty factor |" in stdout
 
 
 def test_results_do_not_depend_on_the_thread_count(exe, policy, tmp_path):

@@ -4,6 +4,7 @@ use crate::bank::{TerrainBank, TerrainSlot};
 use crate::cfg::EnvCfg;
 use crate::curriculum::Outcome;
 use crate::episode::{EndReason, EpisodeAccum, EpisodeEnd, EpisodeStats, FallCause};
+use crate::gait::GaitSample;
 use crate::geom::{quat_from_yaw, wrap_angle, yaw_of};
 use crate::obs::build::{ObsInput, write_obs};
 use crate::reward::{RewardCtx, RewardTable};
@@ -487,6 +488,12 @@ impl Env {
             in_goal,
             &self.per_term,
         );
+        self.acc.push_gait(&GaitSample {
+            feet: c.feet,
+            calves: ctx.calf_contacts,
+            upper_legs: hips + thighs,
+            clearance_m: s.base_pos[2] - self.slot.terrain.height_at(bx, by),
+        });
         self.last_action = a;
         let timeout = self.acc.steps >= self.time_limit_steps;
         let stop_success = sh.mode == Mode::Eval && in_goal;

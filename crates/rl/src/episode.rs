@@ -1,5 +1,6 @@
 //! What ends an episode, and what is recorded about it.
 
+use crate::gait::{GaitSample, GaitStats};
 use serde::Serialize;
 
 /// Why an episode ended.
@@ -70,6 +71,8 @@ pub struct EpisodeAccum {
     pub start_z: f32,
     /// Per-term weighted reward sums.
     pub term_sums: Vec<f32>,
+    /// Gait counts.
+    pub gait: GaitStats,
 }
 
 impl EpisodeAccum {
@@ -80,6 +83,7 @@ impl EpisodeAccum {
         self.speed_sum = 0.0;
         self.abs_power_sum = 0.0;
         self.start_z = z;
+        self.gait = GaitStats::default();
         self.term_sums.clear();
         self.term_sums.resize(n_terms, 0.0);
     }
@@ -94,6 +98,11 @@ impl EpisodeAccum {
         for (s, r) in self.term_sums.iter_mut().zip(per_term) {
             *s += r;
         }
+    }
+
+    /// Record one control step's contacts and base clearance (see [`crate::gait`]).
+    pub fn push_gait(&mut self, sample: &GaitSample) {
+        self.gait.push(sample);
     }
 
     /// The episode's statistics, given how it ended and the final state.
@@ -117,6 +126,7 @@ impl EpisodeAccum {
             pos_error_m: end.pos_error_m,
             heading_error_rad: end.heading_error_rad,
             mean_power_w: (self.abs_power_sum / steps) as f32,
+            gait: self.gait,
             term_sums: self.term_sums.clone(),
         }
     }
@@ -166,6 +176,8 @@ pub struct EpisodeStats {
     pub heading_error_rad: f32,
     /// Mean over the episode of sum |tau * qd|, W.
     pub mean_power_w: f32,
+    /// Gait counts over the episode's control steps.
+    pub gait: GaitStats,
     /// Weighted reward sums per active term.
     pub term_sums: Vec<f32>,
 }

@@ -9,6 +9,7 @@ pub mod env;
 pub mod episode;
 pub mod error;
 pub mod eval;
+pub mod gait;
 pub mod geom;
 pub mod metrics;
 pub mod obs;

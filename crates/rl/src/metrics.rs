@@ -9,8 +9,14 @@
 //!   to the commanded goal at the end of the episode, m / rad;
 //! - mean power: over all episodes, the time-mean of sum_j |tau_j * qd_j| of the 12 motors,
 //!   averaged over every physics step, W.
+//!
+//! Beside them, over all episodes' control steps together (step-weighted; `crate::gait`): the
+//! duty factor, the diagonal and lateral shares of two-foot support (a trot's diagonal share is
+//! near 1, a pace's lateral one), the shares of steps
+//! with a calf and with a hip or thigh on the terrain, and the mean base clearance, m.
 
 use crate::episode::{EndReason, EpisodeStats};
+use crate::gait::GaitStats;
 use serde::Serialize;
 
 /// Metrics of one (stair type, level).
@@ -38,6 +44,18 @@ pub struct LevelMetrics {
     pub falls: usize,
     /// Episodes that timed out.
     pub timeouts: usize,
+    /// Mean over the feet of the fraction of steps a foot is down.
+    pub duty_factor: f64,
+    /// Of the steps with exactly two feet down, the fraction on a diagonal pair (NaN if none).
+    pub diagonal_support_share: f64,
+    /// Of the steps with exactly two feet down, the fraction on a lateral pair (NaN if none).
+    pub lateral_support_share: f64,
+    /// Fraction of steps with a calf on the terrain.
+    pub calf_contact_share: f64,
+    /// Fraction of steps with a hip or thigh on the terrain.
+    pub upper_leg_contact_share: f64,
+    /// Mean base height above the terrain under it, m.
+    pub base_clearance_m: f64,
 }
 
 /// 95% Wilson score interval of `k` successes in `n` trials.
@@ -84,6 +102,9 @@ impl LevelMetrics {
         let k = eps.iter().filter(|e| e.success).count();
         let (lo, hi) = wilson_interval(k, n);
         let ok = || eps.iter().filter(|e| e.success);
+        let gait = eps
+            .iter()
+            .fold(GaitStats::default(), |g, e| g.merged(&e.gait));
         LevelMetrics {
             episodes: n,
             success_rate: if n > 0 { k as f64 / n as f64 } else { 0.0 },
@@ -99,6 +120,12 @@ impl LevelMetrics {
                 .iter()
                 .filter(|e| e.reason == EndReason::TimeOut)
                 .count(),
+            duty_factor: gait.duty_factor(),
+            diagonal_support_share: gait.diagonal_share(),
+            lateral_support_share: gait.lateral_share(),
+            calf_contact_share: gait.calf_contact_share(),
+            upper_leg_contact_share: gait.upper_leg_contact_share(),
+            base_clearance_m: gait.mean_clearance_m(),
         }
     }
 }
@@ -127,6 +154,7 @@ mod tests {
             pos_error_m: pos,
             heading_error_rad: 0.1,
             mean_power_w: power,
+            gait: Default::default(),
             term_sums: vec![],
         }
     }
@@ -170,5 +198,36 @@ mod tests {
         assert!((m.pos_error_m - 1.25).abs() < 1e-6);
         assert!((m.mean_power_w - 80.0).abs() < 1e-4);
         assert_eq!((m.falls, m.timeouts), (1, 1));
+    }
+
+    #[test]
+    fn gait_shares_weigh_every_counted_step_alike_and_skip_non_finite_resets() {
+        use crate::gait::GaitSample;
+        let with_steps = |n: usize, feet: [bool; 4], reason: EndReason| {
+            let mut e = ep(false, reason, 0.0, 0.0, 0.0, 0.0);
+            for _ in 0..n {
+                e.gait.push(&GaitSample {
+                    feet,
+                    clearance_m: 0.2,
+                    ..Default::default()
+                });
+            }
+            e
+        };
+        // 30 trot steps and 10 pace steps: the share is 30 / 40, not the episode mean 1/2.
+        let eps = vec![
+            with_steps(30, [true, false, false, true], EndReason::TimeOut),
+            with_steps(10, [true, false, true, false], EndReason::Fall),
+            with_steps(50, [false, true, false, true], EndReason::NonFinite),
+        ];
+        let m = LevelMetrics::from_episodes(&eps);
+        assert!((m.diagonal_support_share - 0.75).abs() < 1e-12);
+        assert!((m.lateral_support_share - 0.25).abs() < 1e-12);
+        assert!((m.duty_factor - 0.5).abs() < 1e-12);
+        assert!((m.base_clearance_m - 0.2).abs() < 1e-6);
+        assert_eq!(
+            (m.calf_contact_share, m.upper_leg_contact_share),
+            (0.0, 0.0)
+        );
     }
 }

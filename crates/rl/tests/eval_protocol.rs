@@ -374,6 +374,7 @@ fn recorder_writes_episodes_in_episode_order_whatever_order_they_finish_in() {
             pos_error_m: episode as f32,
             heading_error_rad: 0.0,
             mean_power_w: 1.0,
+            gait: Default::default(),
             term_sums: vec![],
         })
     };

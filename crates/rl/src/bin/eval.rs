@@ -214,6 +214,7 @@ fn run(cli: &Cli) -> Result<bool, Failure> {
     } else {
         eval::write_protocol(&cli.out, &runner, &policies, &notes, &out)?;
         println!("\n{}", report::metrics_markdown(&out.results));
+        println!("{}", report::gait_markdown(&out.results));
     }
     let (inf, phys): (f64, f64) = out
         .results

@@ -8,7 +8,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// Columns of `metrics.csv`, in order.
-pub const METRIC_COLUMNS: [&str; 14] = [
+pub const METRIC_COLUMNS: [&str; 20] = [
     "terrain",
     "level",
     "riser_m",
@@ -23,10 +23,16 @@ pub const METRIC_COLUMNS: [&str; 14] = [
     "mean_power_w",
     "falls",
     "timeouts",
+    "duty_factor",
+    "diagonal_support_share",
+    "lateral_support_share",
+    "calf_contact_share",
+    "upper_leg_contact_share",
+    "base_clearance_m",
 ];
 
 /// Columns of `episodes.csv`, in order.
-pub const EPISODE_COLUMNS: [&str; 13] = [
+pub const EPISODE_COLUMNS: [&str; 19] = [
     "policy",
     "terrain",
     "level",
@@ -40,6 +46,12 @@ pub const EPISODE_COLUMNS: [&str; 13] = [
     "heading_error_rad",
     "mean_power_w",
     "fall_cause",
+    "duty_factor",
+    "diagonal_support_share",
+    "lateral_support_share",
+    "calf_contact_share",
+    "upper_leg_contact_share",
+    "base_clearance_m",
 ];
 
 /// A float for CSV: `nan` where undefined (e.g. velocity with no successful episode).
@@ -73,6 +85,12 @@ fn metric_cells(r: &CellResult) -> Vec<String> {
         num(m.mean_power_w),
         m.falls.to_string(),
         m.timeouts.to_string(),
+        num(m.duty_factor),
+        num(m.diagonal_support_share),
+        num(m.lateral_support_share),
+        num(m.calf_contact_share),
+        num(m.upper_leg_contact_share),
+        num(m.base_clearance_m),
     ]
 }
 
@@ -105,7 +123,7 @@ pub fn episodes_csv(results: &[CellResult]) -> String {
                 .unwrap_or_default();
             let _ = writeln!(
                 s,
-                "{},{},{},{i},{reason},{},{},{},{},{},{},{},{}",
+                "{},{},{},{i},{reason},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 r.policy,
                 r.terrain.name(),
                 r.level,
@@ -117,6 +135,12 @@ pub fn episodes_csv(results: &[CellResult]) -> String {
                 num(e.heading_error_rad as f64),
                 num(e.mean_power_w as f64),
                 e.fall.label(),
+                num(e.gait.duty_factor()),
+                num(e.gait.diagonal_share()),
+                num(e.gait.lateral_share()),
+                num(e.gait.calf_contact_share()),
+                num(e.gait.upper_leg_contact_share()),
+                num(e.gait.mean_clearance_m()),
             );
         }
     }
@@ -142,6 +166,12 @@ pub fn cell_json(r: &CellResult) -> Value {
         "mean_power_w": jnum(m.mean_power_w),
         "falls": m.falls,
         "timeouts": m.timeouts,
+        "duty_factor": jnum(m.duty_factor),
+        "diagonal_support_share": jnum(m.diagonal_support_share),
+        "lateral_support_share": jnum(m.lateral_support_share),
+        "calf_contact_share": jnum(m.calf_contact_share),
+        "upper_leg_contact_share": jnum(m.upper_leg_contact_share),
+        "base_clearance_m": jnum(m.base_clearance_m),
         "non_finite_resets": r.non_finite_resets,
         "env_steps": r.env_steps,
         "wall_s": r.wall_s,
@@ -189,6 +219,33 @@ pub fn metrics_markdown(results: &[CellResult]) -> String {
             fixed(m.mean_power_w, 1),
             m.falls,
             m.timeouts,
+        );
+    }
+    s
+}
+
+/// The gait statistics as a Markdown table (`crate::gait`), one row per (stair type, level).
+pub fn gait_markdown(results: &[CellResult]) -> String {
+    let mut s = String::from(
+        "| terrain | level | policy | duty factor | two-foot support on diagonals % \
+         | on lateral pairs % | steps with a calf on the terrain % | steps with a hip or thigh on it % | base clearance (m) |\n\
+         | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: |\n",
+    );
+    let share = |x: f64| if x.is_finite() { pct(x) } else { "-".into() };
+    for r in results {
+        let m = &r.metrics;
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            r.terrain.name(),
+            r.level,
+            r.policy,
+            fixed(m.duty_factor, 2),
+            share(m.diagonal_support_share),
+            share(m.lateral_support_share),
+            share(m.calf_contact_share),
+            share(m.upper_leg_contact_share),
+            fixed(m.base_clearance_m, 3),
         );
     }
     s

@@ -38,6 +38,7 @@ pub const TERMS: &[(&str, TermFn)] = &[
     ("feet_stumble_count", feet_stumble_count),
     ("flying_all_feet", flying_all_feet),
     ("feet_air_count", feet_air_count),
+    ("gait_diagonal_mismatch_count", gait_diagonal_mismatch_count),
     ("action_rate_at_goal_l2", action_rate_at_goal_l2),
     ("termination", termination),
 ];

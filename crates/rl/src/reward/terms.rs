@@ -150,6 +150,15 @@ pub fn flying_all_feet(c: &RewardCtx, _: &RewardCfg) -> f32 {
     }
 }
 
+/// Diagonal contact mismatch (ours): how many of the two diagonal pairs, (FL, RR) and (FR, RL),
+/// have one foot down and the other up. A trot moves each diagonal pair together and scores 0
+/// (but for touchdowns out of step); a pace or a bound, whose two-foot supports are lateral or
+/// front / rear pairs, scores 2 in them; a one-foot-at-a-time walk 1; standing 0.
+pub fn gait_diagonal_mismatch_count(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    let f = &c.feet_contact;
+    ((f[0] != f[3]) as u32 + (f[1] != f[2]) as u32) as f32
+}
+
 /// Step reward: sum over feet of (1 - c_i), the number of feet in the air.
 pub fn feet_air_count(c: &RewardCtx, _: &RewardCfg) -> f32 {
     c.feet_contact.iter().filter(|&&f| !f).count() as f32

@@ -322,3 +322,21 @@ fn speed_excess_is_free_up_to_the_soft_limit_and_quadratic_past_it() {
         assert!(e.contains("speed_soft_limit_mps"), "{e}");
     }
 }
+
+#[test]
+fn diagonal_mismatch_is_zero_for_trot_supports_and_two_for_pace_and_bound_supports() {
+    let mut c = ctx();
+    let p = cfg();
+    let mismatch = |c: &mut RewardCtx, feet: [bool; 4]| {
+        c.feet_contact = feet; // FL, FR, RL, RR
+        gait_diagonal_mismatch_count(c, &p)
+    };
+    let (t, f) = (true, false);
+    close(mismatch(&mut c, [t, f, f, t]), 0.0); // trot: FL + RR
+    close(mismatch(&mut c, [f, t, t, f]), 0.0); // trot: FR + RL
+    close(mismatch(&mut c, [t; 4]), 0.0); // standing
+    close(mismatch(&mut c, [f; 4]), 0.0); // flight (flying_all_feet's business)
+    close(mismatch(&mut c, [t, f, t, f]), 2.0); // pace: FL + RL
+    close(mismatch(&mut c, [t, t, f, f]), 2.0); // bound: front pair
+    close(mismatch(&mut c, [f, t, t, t]), 1.0); // one foot up
+}

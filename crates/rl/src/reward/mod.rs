@@ -39,6 +39,7 @@ pub const TERMS: &[(&str, TermFn)] = &[
     ("flying_all_feet", flying_all_feet),
     ("feet_air_count", feet_air_count),
     ("gait_diagonal_mismatch_count", gait_diagonal_mismatch_count),
+    ("gait_trot_support", gait_trot_support),
     ("action_rate_at_goal_l2", action_rate_at_goal_l2),
     ("termination", termination),
 ];

@@ -159,6 +159,17 @@ pub fn gait_diagonal_mismatch_count(c: &RewardCtx, _: &RewardCfg) -> f32 {
     ((f[0] != f[3]) as u32 + (f[1] != f[2]) as u32) as f32
 }
 
+/// Trot support (ours): 1 when exactly the two feet of one diagonal pair, (FL, RR) or (FR, RL),
+/// are down and the base is outside the goal region; 0 otherwise. It pays for the trot pattern
+/// itself, where [`gait_diagonal_mismatch_count`] only charges for other patterns (and is
+/// lowered by longer stance as well as by a trot); silent at the goal, so trotting in place
+/// there earns nothing.
+pub fn gait_trot_support(c: &RewardCtx, _: &RewardCfg) -> f32 {
+    let f = &c.feet_contact;
+    let diagonal = (f[0] && f[3] && !f[1] && !f[2]) || (f[1] && f[2] && !f[0] && !f[3]);
+    (diagonal && !c.in_goal_region) as u32 as f32
+}
+
 /// Step reward: sum over feet of (1 - c_i), the number of feet in the air.
 pub fn feet_air_count(c: &RewardCtx, _: &RewardCfg) -> f32 {
     c.feet_contact.iter().filter(|&&f| !f).count() as f32

@@ -340,3 +340,28 @@ fn diagonal_mismatch_is_zero_for_trot_supports_and_two_for_pace_and_bound_suppor
     close(mismatch(&mut c, [t, t, f, f]), 2.0); // bound: front pair
     close(mismatch(&mut c, [f, t, t, t]), 1.0); // one foot up
 }
+
+#[test]
+fn trot_support_pays_only_for_one_diagonal_pair_down_away_from_the_goal() {
+    let mut c = ctx();
+    let p = cfg();
+    let (t, f) = (true, false);
+    let mut pays = |feet: [bool; 4], in_goal: bool| {
+        c.feet_contact = feet; // FL, FR, RL, RR
+        c.in_goal_region = in_goal;
+        gait_trot_support(&c, &p)
+    };
+    close(pays([t, f, f, t], false), 1.0); // FL + RR
+    close(pays([f, t, t, f], false), 1.0); // FR + RL
+    close(pays([t, f, f, t], true), 0.0); // at the goal: nothing
+    for other in [
+        [t; 4],
+        [f; 4],
+        [t, f, t, f],
+        [t, t, f, f],
+        [t, t, f, t],
+        [f, f, f, t],
+    ] {
+        close(pays(other, false), 0.0);
+    }
+}

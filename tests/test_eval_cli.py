@@ -59,7 +59,11 @@ def test_results_files_and_table(tmp_path_factory):
         assert bool(causes - {"wall"}) == (e["end_reason"] == "fall"), e
     stdout = (out.parent / "stdout.txt").read_text()
     assert "| terrain | level |" in stdout and "| spiral | 6 |" in stdout
-    assert "| duty factor |" in stdout
+    lines = stdout.splitlines()
+    start = next(i for i, line in enumerate(lines) if "| duty factor |" in line)
+    gait = [line for line in lines[start:start + 6] if line.startswith("|")]
+    assert len(gait) == 6  # header, rule, one row per cell
+    assert {line.count("|") for line in gait} == {10}, gait  # nine columns on every line
 
 
 def test_results_do_not_depend_on_the_thread_count(exe, policy, tmp_path):

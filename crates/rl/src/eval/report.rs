@@ -229,7 +229,7 @@ pub fn gait_markdown(results: &[CellResult]) -> String {
     let mut s = String::from(
         "| terrain | level | policy | duty factor | two-foot support on diagonals % \
          | on lateral pairs % | steps with a calf on the terrain % | steps with a hip or thigh on it % | base clearance (m) |\n\
-         | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: |\n",
+         | --- | ---: | --- | ---: | ---: | ---: | ---: | ---: | ---: |\n",
     );
     let share = |x: f64| if x.is_finite() { pct(x) } else { "-".into() };
     for r in results {

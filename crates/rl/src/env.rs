@@ -488,12 +488,15 @@ impl Env {
             in_goal,
             &self.per_term,
         );
-        self.acc.push_gait(&GaitSample {
-            feet: c.feet,
-            calves: ctx.calf_contacts,
-            upper_legs: hips + thighs,
-            clearance_m: s.base_pos[2] - self.slot.terrain.height_at(bx, by),
-        });
+        if sh.mode == Mode::Eval {
+            // Only evaluation reports the gait; training would pay a height lookup per step.
+            self.acc.gait.push(&GaitSample {
+                feet: c.feet,
+                calves: ctx.calf_contacts,
+                upper_legs: hips + thighs,
+                clearance_m: s.base_pos[2] - self.slot.terrain.height_at(bx, by),
+            });
+        }
         self.last_action = a;
         let timeout = self.acc.steps >= self.time_limit_steps;
         let stop_success = sh.mode == Mode::Eval && in_goal;

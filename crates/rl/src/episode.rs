@@ -1,6 +1,6 @@
 //! What ends an episode, and what is recorded about it.
 
-use crate::gait::{GaitSample, GaitStats};
+use crate::gait::GaitStats;
 use serde::Serialize;
 
 /// Why an episode ended.
@@ -71,7 +71,7 @@ pub struct EpisodeAccum {
     pub start_z: f32,
     /// Per-term weighted reward sums.
     pub term_sums: Vec<f32>,
-    /// Gait counts.
+    /// Gait counts (evaluation only; see `Env::conclude_step`).
     pub gait: GaitStats,
 }
 
@@ -98,11 +98,6 @@ impl EpisodeAccum {
         for (s, r) in self.term_sums.iter_mut().zip(per_term) {
             *s += r;
         }
-    }
-
-    /// Record one control step's contacts and base clearance (see [`crate::gait`]).
-    pub fn push_gait(&mut self, sample: &GaitSample) {
-        self.gait.push(sample);
     }
 
     /// The episode's statistics, given how it ended and the final state.
@@ -176,7 +171,8 @@ pub struct EpisodeStats {
     pub heading_error_rad: f32,
     /// Mean over the episode of sum |tau * qd|, W.
     pub mean_power_w: f32,
-    /// Gait counts over the episode's control steps.
+    /// Gait counts over the episode's control steps (counted in evaluation; empty in training,
+    /// where nothing reads them).
     pub gait: GaitStats,
     /// Weighted reward sums per active term.
     pub term_sums: Vec<f32>,

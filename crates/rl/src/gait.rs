@@ -4,8 +4,8 @@
 //! They make issue 16's "plausible gait" checkable from `eval`'s files instead of only from the
 //! recordings: a trot supports the body on diagonal pairs (FL + RR, FR + RL), so among the steps
 //! with exactly two feet down the diagonal share is near 1 for a trot, near 0 for a pace or a
-//! bound, and about 1/3 for feet put down at random (the lateral share is a pace's); a crawl rides low (small base clearance);
-//! knee strikes show as calf contacts, scraping as hip or thigh contacts. Definitions also in
+//! bound, and about 1/3 for feet put down at random (the lateral share is a pace's); a crawl
+//! rides low (small base clearance); knee strikes show as calf contacts, scraping as hip or thigh contacts. Definitions also in
 //! `docs/evaluation.md`.
 
 use serde::Serialize;
@@ -13,8 +13,35 @@ use serde::Serialize;
 /// Feet in the simulator's order: FL, FR, RL, RR. The diagonal pairs are (FL, RR) and (FR, RL)
 /// (a trot's), the lateral ones (FL, RL) and (FR, RR) (a pace's); the rest, (FL, FR) and
 /// (RL, RR), are a bound's.
-const DIAGONALS: [[usize; 2]; 2] = [[0, 3], [1, 2]];
+pub const DIAGONALS: [[usize; 2]; 2] = [[0, 3], [1, 2]];
 const LATERALS: [[usize; 2]; 2] = [[0, 2], [1, 3]];
+
+/// Which pair of feet carries the body on a step with exactly two feet down.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Support {
+    /// FL + RR or FR + RL (a trot's).
+    Diagonal,
+    /// FL + RL or FR + RR (a pace's).
+    Lateral,
+    /// FL + FR or RL + RR (a bound's).
+    FrontRear,
+}
+
+/// The two-foot support of a contact pattern (FL, FR, RL, RR), or `None` unless exactly two
+/// feet are down.
+pub fn two_foot_support(feet: &[bool; 4]) -> Option<Support> {
+    if feet.iter().filter(|&&d| d).count() != 2 {
+        return None;
+    }
+    let any = |pairs: &[[usize; 2]; 2]| pairs.iter().any(|[a, b]| feet[*a] && feet[*b]);
+    Some(if any(&DIAGONALS) {
+        Support::Diagonal
+    } else if any(&LATERALS) {
+        Support::Lateral
+    } else {
+        Support::FrontRear
+    })
+}
 
 /// What one control step contributes.
 #[derive(Clone, Copy, Debug, Default)]
@@ -58,12 +85,10 @@ impl GaitStats {
         for (n, &down) in self.foot_contact_steps.iter_mut().zip(&s.feet) {
             *n += down as u32;
         }
-        if s.feet.iter().filter(|&&d| d).count() == 2 {
+        if let Some(support) = two_foot_support(&s.feet) {
             self.two_foot_steps += 1;
-            let pair =
-                |pairs: &[[usize; 2]; 2]| pairs.iter().any(|[a, b]| s.feet[*a] && s.feet[*b]);
-            self.diagonal_steps += pair(&DIAGONALS) as u32;
-            self.lateral_steps += pair(&LATERALS) as u32;
+            self.diagonal_steps += (support == Support::Diagonal) as u32;
+            self.lateral_steps += (support == Support::Lateral) as u32;
         }
         self.calf_contact_steps += (s.calves > 0) as u32;
         self.upper_leg_contact_steps += (s.upper_legs > 0) as u32;
@@ -129,6 +154,62 @@ impl GaitStats {
             f64::NAN
         } else {
             self.clearance_sum_m / self.steps as f64
+        }
+    }
+}
+
+/// The figures `eval` reports for an episode or a cell, from [`GaitStats`]; serialised (and
+/// written as columns) under the names of [`GaitSummary::COLUMNS`].
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct GaitSummary {
+    /// [`GaitStats::duty_factor`].
+    pub duty_factor: f64,
+    /// [`GaitStats::diagonal_share`] (NaN if no step had two feet down).
+    pub diagonal_support_share: f64,
+    /// [`GaitStats::lateral_share`] (NaN if no step had two feet down).
+    pub lateral_support_share: f64,
+    /// [`GaitStats::calf_contact_share`].
+    pub calf_contact_share: f64,
+    /// [`GaitStats::upper_leg_contact_share`].
+    pub upper_leg_contact_share: f64,
+    /// [`GaitStats::mean_clearance_m`], m.
+    pub base_clearance_m: f64,
+}
+
+impl GaitSummary {
+    /// Column names, in the order of [`GaitSummary::values`].
+    pub const COLUMNS: [&'static str; 6] = [
+        "duty_factor",
+        "diagonal_support_share",
+        "lateral_support_share",
+        "calf_contact_share",
+        "upper_leg_contact_share",
+        "base_clearance_m",
+    ];
+
+    /// The figures in the order of [`GaitSummary::COLUMNS`].
+    pub fn values(&self) -> [f64; 6] {
+        [
+            self.duty_factor,
+            self.diagonal_support_share,
+            self.lateral_support_share,
+            self.calf_contact_share,
+            self.upper_leg_contact_share,
+            self.base_clearance_m,
+        ]
+    }
+}
+
+impl GaitStats {
+    /// The reported figures of these counts.
+    pub fn summary(&self) -> GaitSummary {
+        GaitSummary {
+            duty_factor: self.duty_factor(),
+            diagonal_support_share: self.diagonal_share(),
+            lateral_support_share: self.lateral_share(),
+            calf_contact_share: self.calf_contact_share(),
+            upper_leg_contact_share: self.upper_leg_contact_share(),
+            base_clearance_m: self.mean_clearance_m(),
         }
     }
 }

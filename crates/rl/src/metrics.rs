@@ -16,7 +16,7 @@
 //! with a calf and with a hip or thigh on the terrain, and the mean base clearance, m.
 
 use crate::episode::{EndReason, EpisodeStats};
-use crate::gait::GaitStats;
+use crate::gait::{GaitStats, GaitSummary};
 use serde::Serialize;
 
 /// Metrics of one (stair type, level).
@@ -44,18 +44,10 @@ pub struct LevelMetrics {
     pub falls: usize,
     /// Episodes that timed out.
     pub timeouts: usize,
-    /// Mean over the feet of the fraction of steps a foot is down.
-    pub duty_factor: f64,
-    /// Of the steps with exactly two feet down, the fraction on a diagonal pair (NaN if none).
-    pub diagonal_support_share: f64,
-    /// Of the steps with exactly two feet down, the fraction on a lateral pair (NaN if none).
-    pub lateral_support_share: f64,
-    /// Fraction of steps with a calf on the terrain.
-    pub calf_contact_share: f64,
-    /// Fraction of steps with a hip or thigh on the terrain.
-    pub upper_leg_contact_share: f64,
-    /// Mean base height above the terrain under it, m.
-    pub base_clearance_m: f64,
+    /// The gait figures over all counted episodes' steps together (serialised as six flat
+    /// fields, `GaitSummary::COLUMNS`).
+    #[serde(flatten)]
+    pub gait: GaitSummary,
 }
 
 /// 95% Wilson score interval of `k` successes in `n` trials.
@@ -120,12 +112,7 @@ impl LevelMetrics {
                 .iter()
                 .filter(|e| e.reason == EndReason::TimeOut)
                 .count(),
-            duty_factor: gait.duty_factor(),
-            diagonal_support_share: gait.diagonal_share(),
-            lateral_support_share: gait.lateral_share(),
-            calf_contact_share: gait.calf_contact_share(),
-            upper_leg_contact_share: gait.upper_leg_contact_share(),
-            base_clearance_m: gait.mean_clearance_m(),
+            gait: gait.summary(),
         }
     }
 }
@@ -221,12 +208,13 @@ mod tests {
             with_steps(50, [false, true, false, true], EndReason::NonFinite),
         ];
         let m = LevelMetrics::from_episodes(&eps);
-        assert!((m.diagonal_support_share - 0.75).abs() < 1e-12);
-        assert!((m.lateral_support_share - 0.25).abs() < 1e-12);
-        assert!((m.duty_factor - 0.5).abs() < 1e-12);
-        assert!((m.base_clearance_m - 0.2).abs() < 1e-6);
+        let g = m.gait;
+        assert!((g.diagonal_support_share - 0.75).abs() < 1e-12);
+        assert!((g.lateral_support_share - 0.25).abs() < 1e-12);
+        assert!((g.duty_factor - 0.5).abs() < 1e-12);
+        assert!((g.base_clearance_m - 0.2).abs() < 1e-6);
         assert_eq!(
-            (m.calf_contact_share, m.upper_leg_contact_share),
+            (g.calf_contact_share, g.upper_leg_contact_share),
             (0.0, 0.0)
         );
     }

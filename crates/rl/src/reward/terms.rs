@@ -5,6 +5,7 @@
 
 use super::cfg::RewardCfg;
 use super::ctx::RewardCtx;
+use crate::gait::{DIAGONALS, Support, two_foot_support};
 
 /// Shared kernel: 1 - tanh(d / sigma), 1 at d = 0, falling to 0 far away.
 #[inline]
@@ -156,7 +157,7 @@ pub fn flying_all_feet(c: &RewardCtx, _: &RewardCfg) -> f32 {
 /// front / rear pairs, scores 2 in them; a one-foot-at-a-time walk 1; standing 0.
 pub fn gait_diagonal_mismatch_count(c: &RewardCtx, _: &RewardCfg) -> f32 {
     let f = &c.feet_contact;
-    ((f[0] != f[3]) as u32 + (f[1] != f[2]) as u32) as f32
+    DIAGONALS.iter().filter(|[a, b]| f[*a] != f[*b]).count() as f32
 }
 
 /// Trot support (ours): 1 when exactly the two feet of one diagonal pair, (FL, RR) or (FR, RL),
@@ -165,8 +166,7 @@ pub fn gait_diagonal_mismatch_count(c: &RewardCtx, _: &RewardCfg) -> f32 {
 /// lowered by longer stance as well as by a trot); silent at the goal, so trotting in place
 /// there earns nothing.
 pub fn gait_trot_support(c: &RewardCtx, _: &RewardCfg) -> f32 {
-    let f = &c.feet_contact;
-    let diagonal = (f[0] && f[3] && !f[1] && !f[2]) || (f[1] && f[2] && !f[0] && !f[3]);
+    let diagonal = two_foot_support(&c.feet_contact) == Some(Support::Diagonal);
     (diagonal && !c.in_goal_region) as u32 as f32
 }
 

@@ -153,11 +153,24 @@ def test_a_csv_from_before_columns_were_added_resumes_with_them_empty(tmp_path):
     log.append({"iteration": 3, "a": 1.0, "b": 2.0})
     log.close()
     assert path.read_text().splitlines() == ["iteration,a,b", "1,0.5,", "2,0.7,", "3,1.0,2.0"]
-    with pytest.raises(runs.RunError, match="columns that differ"):
-        runs.CsvLog(path, ["iteration", "b"], keep_through=3)
     # A column added in the middle (a branch with one more reward term): old rows by name.
     runs.CsvLog(path, ["iteration", "a", "new", "b"], keep_through=3).close()
     assert path.read_text().splitlines() == ["iteration,a,new,b", "1,0.5,,", "2,0.7,,", "3,1.0,,2.0"]
+
+
+def test_a_csv_with_columns_this_run_lacks_keeps_them_after_its_own(tmp_path):
+    # A branch without one of its source's reward terms ("a"): the history's values stay, the
+    # column follows this run's and is empty in its rows.
+    path = tmp_path / "metrics.csv"
+    path.write_text("iteration,a,b\n1,0.5,1.5\n2,0.7,1.7\n")
+    log = runs.CsvLog(path, ["iteration", "b", "c"], keep_through=2)
+    assert log.columns == ["iteration", "b", "c", "a"]
+    log.append({"iteration": 3, "b": 2.0, "c": 3.0})
+    log.close()
+    assert path.read_text().splitlines() == ["iteration,b,c,a", "1,1.5,,0.5", "2,1.7,,0.7", "3,2.0,3.0,"]
+    path.write_text("iteration,a,a\n1,0.5,0.5\n")
+    with pytest.raises(runs.RunError, match="columns that differ"):
+        runs.CsvLog(path, ["iteration", "a"], keep_through=1)
 
 
 def test_resume_restores_weights_and_optimizer(tiny_config, make_env, tmp_path):

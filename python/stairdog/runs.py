@@ -237,8 +237,10 @@ class CsvLog:
 
     Opened for a resumed run (`keep_through=N`), rows after iteration N are dropped first (they
     belong to iterations whose checkpoint was never written), and the header must be unchanged,
-    or a subset of this run's columns (columns added since, anywhere, are left empty in the old
-    rows; a column that is gone is an error).
+    or differ by name only: columns added since, anywhere, are left empty in the old rows, and
+    columns the old rows have that this run lacks (a branch without one of its source's reward
+    terms) are kept after this run's, empty in the new rows, so no logged value is dropped. A
+    header with a repeated name is an error.
     """
 
     def __init__(self, path: Path, columns: list[str], keep_through: int | None = None) -> None:
@@ -260,10 +262,12 @@ class CsvLog:
         if not rows:
             return
         header, body = rows[0], rows[1:]
-        if header != self.columns and set(header) <= set(self.columns) and len(set(header)) == len(header):
+        if header != self.columns and len(set(header)) == len(header):
             # A run started before columns were added (the per-level curriculum columns at the
             # end; a reward term among the others, in a run branched from another with one more
-            # term): its rows are laid out by name, with empty cells for the new columns.
+            # term), or a branch with one term fewer than its source: its rows are laid out by
+            # name, with empty cells for the new columns, and the columns only they have follow.
+            self.columns += [c for c in header if c not in self.columns]
             where = {c: i for i, c in enumerate(header)}
             body = [[r[where[c]] if c in where and where[c] < len(r) else "" for c in self.columns] for r in body]
             header = list(self.columns)

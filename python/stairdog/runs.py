@@ -262,7 +262,10 @@ class CsvLog:
         if not rows:
             return
         header, body = rows[0], rows[1:]
-        if header != self.columns and len(set(header)) == len(header):
+        repeated = sorted({c for c in header if header.count(c) > 1})
+        if repeated:
+            raise RunError(f"{self.path} has columns that differ from this run's: its header repeats {repeated}")
+        if header != self.columns:
             # A run started before columns were added (the per-level curriculum columns at the
             # end; a reward term among the others, in a run branched from another with one more
             # term), or a branch with one term fewer than its source: its rows are laid out by
@@ -271,11 +274,6 @@ class CsvLog:
             where = {c: i for i, c in enumerate(header)}
             body = [[r[where[c]] if c in where and where[c] < len(r) else "" for c in self.columns] for r in body]
             header = list(self.columns)
-        if header != self.columns:
-            raise RunError(
-                f"{self.path} has columns that differ from this run's (were reward terms changed?); "
-                f"extra: {sorted(set(header) - set(self.columns))}, missing: {sorted(set(self.columns) - set(header))}"
-            )
         idx = header.index("iteration")
         kept = [r for r in body if r and int(r[idx]) <= keep_through]
         out = io.StringIO()

@@ -6,7 +6,10 @@ Prints a Markdown table: per window of iterations and per arm, the mean curricul
 the goal, fall, tilt-fall and wall-touching-fall fractions of the episodes that ended in the
 window (`stairdog.metrics.merge_rows`: weighted by the episodes each iteration ended; rows logged
 before a column existed count for none of it). Arms must share the batch (env steps per
-iteration); a window where an arm has no rows yet shows `-`.
+iteration); a window where an arm has no rows yet shows `-`. With `--distance`, a second table
+gives for every arm after the first the mean over the windows both have of |arm - first arm|, per
+column: with the first two arms two seeds of one setting, the second row is the seed-to-seed
+noise the others are measured against.
 """
 
 from __future__ import annotations
@@ -34,13 +37,37 @@ def load(path: Path) -> list[dict[str, float]]:
         return [{k: float(v) if v else math.nan for k, v in r.items()} for r in csv.DictReader(f)]
 
 
-def window_cell(rows: list[dict[str, float]], lo: int, hi: int) -> str:
-    """One arm's cell for iterations [lo, hi): level / goal / fall / tilt / wall, or `-`."""
+def window_values(rows: list[dict[str, float]], lo: int, hi: int) -> list[float] | None:
+    """One arm's level / goal / fall / tilt / wall for iterations [lo, hi); None without rows."""
     sel = [r for r in rows if lo <= r["iteration"] < hi]
     if not sel:
-        return "-"
+        return None
     m = merge_rows(sel)
-    return " / ".join(f"{m.get(col, math.nan):.2f}" for col in COLUMNS.values())
+    return [float(m.get(col, math.nan)) for col in COLUMNS.values()]
+
+
+def window_cell(rows: list[dict[str, float]], lo: int, hi: int) -> str:
+    """One arm's cell for iterations [lo, hi): level / goal / fall / tilt / wall, or `-`."""
+    vals = window_values(rows, lo, hi)
+    return "-" if vals is None else " / ".join(f"{v:.2f}" for v in vals)
+
+
+def distances(arms: list[list[dict[str, float]]], windows: list[tuple[int, int]]) -> list[list[float]]:
+    """For each arm after the first: per column, the mean over windows (where both arms have rows
+    and a finite value) of |arm - first arm|; NaN where no window qualifies."""
+    first = [window_values(arms[0], lo, hi) for lo, hi in windows]
+    out = []
+    for rows in arms[1:]:
+        diffs: list[list[float]] = [[] for _ in COLUMNS]
+        for f, (lo, hi) in zip(first, windows):
+            v = window_values(rows, lo, hi)
+            if f is None or v is None:
+                continue
+            for i, (a, b) in enumerate(zip(v, f)):
+                if math.isfinite(a) and math.isfinite(b):
+                    diffs[i].append(abs(a - b))
+        out.append([sum(d) / len(d) if d else math.nan for d in diffs])
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -48,6 +75,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("metrics", nargs="+", type=Path, help="metrics.csv of each arm")
     ap.add_argument("--window", type=int, default=60, help="iterations per window (default 60)")
     ap.add_argument("--upto", type=int, help="last iteration, exclusive (default: the shortest arm's last + 1)")
+    ap.add_argument("--distance", action="store_true", help="also print each arm's mean distance from the first")
     args = ap.parse_args(argv)
     if args.window < 1:
         ap.error(f"--window must be >= 1, got {args.window}")
@@ -63,11 +91,17 @@ def main(argv: list[str] | None = None) -> int:
     head = " / ".join(COLUMNS)
     print("| iterations | env steps, M | " + " | ".join(f"{p.parent.name}: {head}" for p in args.metrics) + " |")
     print("|---|---:|" + "---|" * len(arms))
-    for lo in range(0, upto, args.window):
-        hi = min(lo + args.window, upto)
+    windows = [(lo, min(lo + args.window, upto)) for lo in range(0, upto, args.window)]
+    for lo, hi in windows:
         ends = [r["env_steps"] for rows in arms for r in rows if r["iteration"] == hi - 1]
         steps = f"{ends[0] / 1e6:.2f}" if ends else "-"
         print(f"| {lo}-{hi - 1} | {steps} | " + " | ".join(window_cell(rows, lo, hi) for rows in arms) + " |")
+    if args.distance and len(arms) > 1:
+        print(f"\nMean over the windows of |arm - {args.metrics[0].parent.name}|:\n")
+        print("| arm | " + " | ".join(COLUMNS) + " |")
+        print("|---|" + "---:|" * len(COLUMNS))
+        for p, d in zip(args.metrics[1:], distances(arms, windows)):
+            print(f"| {p.parent.name} | " + " | ".join(f"{x:.3f}" for x in d) + " |")
     return 0
 
 

@@ -44,8 +44,9 @@ def test_windows_weight_by_episodes_skip_unlogged_causes_and_mark_missing_rows(t
 
 def test_distance_averages_each_arms_gap_to_the_first_over_shared_windows(tmp_path, capsys):
     # Windows of one iteration. a: levels 1, 2, 3; b: 1.5, 1.0 (no row at 2); c: 1, 2, 5.
-    rows = lambda levels: [[str(i), str((i + 1) * 1000), "2", "0.5", "0.5", "0.0", "0.0", str(lv)]
-                           for i, lv in enumerate(levels)]
+    def rows(levels):
+        return [[str(i), str((i + 1) * 1000), "2", "0.5", "0.5", "0.0", "0.0", str(lv)] for i, lv in enumerate(levels)]
+
     a = _write(tmp_path / "a" / "metrics.csv", rows([1.0, 2.0, 3.0]))
     b = _write(tmp_path / "b" / "metrics.csv", rows([1.5, 1.0]))
     c = _write(tmp_path / "c" / "metrics.csv", rows([1.0, 2.0, 5.0]))

@@ -214,3 +214,74 @@ def test_a_branch_continues_the_source_at_its_iteration_with_only_its_config_key
     # The continued run kept the branch's config (the trainer rewrites it from the env's own).
     doc = tomllib.loads(b.run.config.read_text())
     assert doc["reward"]["weights"]["goal_distance_precise_tanh"] == 2.0 and doc["runner"]["run_name"] == "b"
+
+
+def test_adopt_takes_back_a_chunk_trained_elsewhere_and_drops_the_local_progress_since_the_copy(tmp_path):
+    import subprocess
+
+    p = make_repo(tmp_path / "repo")
+    proc = campaign.start(p, budget_s=600, nice=0, threads=1, python=sys.executable)
+    wait_for(lambda: ckpt_iteration(p.run.latest) >= 3, "3 iterations")
+    assert campaign.stop(p)
+    proc.wait()
+    copied = ckpt_iteration(p.run.latest)
+
+    # The GPU host's copy: the run folder's files, continued there with other envs.
+    host = tmp_path / "host" / "t"
+    (host / "checkpoints").mkdir(parents=True)
+    for name in ("config.toml", "metrics.csv", "command.txt"):
+        shutil.copyfile(p.run.root / name, host / name)
+    shutil.copyfile(p.run.latest, host / "checkpoints" / "latest.pt")
+    out = subprocess.run(
+        [sys.executable, "-m", "stairdog.train", "--resume", str(host), "--num-envs", "8", "--threads", "1",
+         "--max-iterations", str(copied + 3)],
+        capture_output=True, text=True, timeout=600,
+    )
+    assert out.returncode == 0, out.stderr
+    back = tmp_path / "out" / "t"
+    back.mkdir(parents=True)
+    shutil.copyfile(host / "checkpoints" / "latest.pt", back / "latest.pt")
+    shutil.copyfile(host / "metrics.csv", back / "metrics.csv")
+
+    # Meanwhile the local run went on from the copy.
+    proc = campaign.start(p, budget_s=600, nice=0, threads=1, python=sys.executable)
+    wait_for(lambda: ckpt_iteration(p.run.latest) >= copied + 1, "local progress")
+    local_extra = {f.name for f in p.run.checkpoints.glob("model_*.pt") if campaign._iteration(f.name) > copied}
+    assert local_extra
+
+    # A chunk of another run is refused, and the local trainer keeps running.
+    other = tmp_path / "other"
+    other.mkdir()
+    shutil.copyfile(back / "latest.pt", other / "latest.pt")
+    text = (back / "metrics.csv").read_text().splitlines()
+    header, body = text[0], text[1:]
+    steps_col = header.split(",").index("env_steps")
+    bent = [",".join(c if i != steps_col else str(int(float(c)) + 1) for i, c in enumerate(line.split(","))) for line in body]
+    (other / "metrics.csv").write_text("\n".join([header, *bent]) + "\n")
+    with pytest.raises(CampaignError, match="does not continue"):
+        campaign.adopt(p, other)
+    assert campaign.running_pid(p) is not None
+
+    info = campaign.adopt(p, back, machine_text="test host")
+    proc.wait()
+    assert campaign.running_pid(p) is None
+    assert info["from_iteration"] == copied and info["iteration"] == copied + 3 and info["num_envs"] == 8
+    assert set(info["dropped"]) >= local_extra
+    assert ckpt_iteration(p.run.latest) == copied + 3
+    assert (p.run.checkpoints / f"model_{copied + 3}.pt").is_file()
+    assert not any(campaign._iteration(f.name) in range(copied + 1, copied + 3) for f in p.run.checkpoints.glob("model_*.pt"))
+    assert rows(p.run.metrics) == rows(back / "metrics.csv")
+    last = rows(p.sessions)[-1]
+    assert last["machine"] == "test host" and int(last["start_iteration"]) == copied and last["threads"] == "1"
+    assert f"iterations {copied + 1}-{copied + 3} trained on test host (8 envs" in p.run.command.read_text()
+
+    # `start` continues from the adopted checkpoint at the run's own envs: one unbroken metrics.csv.
+    proc = campaign.start(p, budget_s=600, nice=0, threads=1, python=sys.executable)
+    wait_for(lambda: ckpt_iteration(p.run.latest) >= copied + 4, "an iteration past the chunk")
+    assert campaign.stop(p)
+    proc.wait()
+    its = [int(r["iteration"]) for r in rows(p.run.metrics)]
+    assert its == list(range(1, its[-1] + 1))
+    steps = [int(float(r["env_steps"])) for r in rows(p.run.metrics)]
+    assert steps[copied + 3] - steps[copied + 2] == STEPS_PER_IT  # back to 4 envs x 8 steps
+    assert steps[copied + 2] - steps[copied + 1] == 2 * STEPS_PER_IT  # the chunk's 8 envs

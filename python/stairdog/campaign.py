@@ -9,6 +9,7 @@ the repository, and the next day, on a fresh clone, `start` picks it up from tha
     python -m stairdog.campaign snapshot [--campaign NAME] [--stop] [--check]
     python -m stairdog.campaign stop     [--campaign NAME]
     python -m stairdog.campaign branch   --campaign NAME --from SOURCE [--at ITERATION]
+    python -m stairdog.campaign adopt    --campaign NAME --from DIR [--machine TEXT]
 
 (`tools/campaign.sh` is the same.) A campaign is a file `campaigns/<NAME>.toml` (see
 `CampaignCfg`); `campaigns/current` names the default. `start` continues, in this order:
@@ -34,6 +35,14 @@ weights, optimizer, learning rate, curriculum levels and RNG of that iteration, 
 through it, the shared history's milestones, and NAME's own config resolved, with every key that
 differs from SOURCE's run printed and written into `command.txt`. `start --campaign NAME` then
 continues it, so the two arms differ only in those keys.
+
+`adopt` takes back a chunk of the run trained elsewhere (the GPU host: `tools/device_chunk.sh`
+brings back `<run>/latest.pt` and `<run>/metrics.csv`) from copies of the run folder: DIR's
+`latest.pt` becomes the run's newest checkpoint and DIR's `metrics.csv` its metrics. The chunk
+must continue this run: its metrics agree with the run's up to the iteration it started from, and
+the run's checkpoints past that iteration (local progress made meanwhile) are dropped. A session
+row (machine, threads, envs of the chunk's checkpoint) and a line in `command.txt` record it. The
+local trainer is stopped first if it runs; `start` then continues from the adopted checkpoint.
 """
 
 from __future__ import annotations
@@ -583,6 +592,72 @@ def branch(p: Paths, src: Paths, at: int | None = None) -> dict[str, Any]:
     return {"iteration": it, "env_steps": steps, "from": str(ckpt), "run": str(run.root), "differs": diff}
 
 
+def adopt(p: Paths, src: Path, machine_text: str = "elsewhere") -> dict[str, Any]:
+    """Make the checkpoint and metrics of a chunk trained elsewhere (`src/latest.pt`,
+    `src/metrics.csv`) the run's own; returns the chunk's first and last iterations and the local
+    checkpoints dropped. Stops the local trainer first if it is running."""
+    ckpt, metrics = src / "latest.pt", src / "metrics.csv"
+    for f in (ckpt, metrics):
+        if not f.is_file():
+            raise CampaignError(f"adopt: {f} not found (expected latest.pt and metrics.csv of the chunk)")
+    run = p.run
+    if not run.metrics.is_file() or not run.latest.is_file():
+        raise CampaignError(f"campaign {p.cfg.name}: no run in {run.root} to adopt a chunk into")
+    try:
+        _, payload = load_checkpoint(ckpt)
+    except Exception as e:
+        raise CampaignError(f"adopt: {e}") from e
+    it, steps = int(payload["iteration"]), int(payload["env_steps"])
+    theirs = list(csv.DictReader(io.StringIO(metrics_through(metrics, it))))
+    if not theirs or theirs[-1].get("iteration") != str(it):
+        raise CampaignError(f"adopt: {metrics} does not reach the checkpoint's iteration {it}")
+    ours = {r["iteration"]: r["env_steps"] for r in _read_csv(run.metrics)}
+    # The chunk started after the last iteration where both histories agree.
+    start_it = 0
+    for r in theirs:
+        if ours.get(r["iteration"]) != r["env_steps"]:
+            break
+        start_it = int(r["iteration"])
+    if start_it == 0 or start_it >= it:
+        raise CampaignError(
+            f"adopt: {metrics} does not continue {run.metrics} (shared history ends at iteration {start_it}, the chunk's checkpoint is {it})"
+        )
+    start_steps = int(next(r["env_steps"] for r in theirs if int(r["iteration"]) == start_it))
+    if stop(p):  # after the checks: a chunk that does not fit leaves the local trainer running
+        print(f"campaign {p.cfg.name}: stopped the local trainer")
+    dropped = sorted(f.name for f in run.checkpoints.glob("model_*.pt") if _iteration(f.name) > start_it)
+    for name in dropped:
+        (run.checkpoints / name).unlink()
+    data = ckpt.read_bytes()
+    atomic_write_bytes(run.checkpoints / f"model_{it}.pt", data)
+    atomic_write_bytes(run.latest, data)
+    atomic_write_text(run.metrics, metrics_through(metrics, it))
+    chunk_runner = tomllib.loads(str(payload.get("config_toml", ""))).get("runner", {})
+    envs, threads = chunk_runner.get("num_envs", ""), chunk_runner.get("threads", "")
+    device = chunk_runner.get("device", "")
+    with run.command.open("a", encoding="utf-8") as f:
+        f.write(
+            f"# iterations {start_it + 1}-{it} trained on {machine_text} ({envs} envs, {threads} threads, device {device}), "
+            f"adopted from {src} by `python -m stairdog.campaign adopt`\n"
+        )
+    p.state.mkdir(parents=True, exist_ok=True)
+    _append_csv(
+        p.sessions,
+        SESSION_COLUMNS,
+        {
+            "started_utc": dt.datetime.now(dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+            "machine": machine_text,
+            "cores": "",
+            "threads": threads,
+            "ranks": 1,
+            "budget_s": "",
+            "start_iteration": start_it,
+            "start_env_steps": start_steps,
+        },
+    )
+    return {"from_iteration": start_it, "iteration": it, "env_steps": steps, "num_envs": envs, "dropped": dropped}
+
+
 def _iteration(name: str) -> int:
     """`model_<it>.pt` -> it (-1 for another name)."""
     try:
@@ -756,7 +831,7 @@ def status(p: Paths) -> dict[str, Any]:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m stairdog.campaign", description=__doc__.splitlines()[0])
-    ap.add_argument("action", choices=["start", "status", "snapshot", "stop", "branch"])
+    ap.add_argument("action", choices=["start", "status", "snapshot", "stop", "branch", "adopt"])
     ap.add_argument("--campaign", help="campaigns/<NAME>.toml (default: the name in campaigns/current)")
     ap.add_argument("--budget-s", type=int, help="start: wall-clock budget, s (default: the campaign's budget_s)")
     ap.add_argument("--nice", type=int, help="start: niceness (default: the campaign's)")
@@ -765,7 +840,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--check", action="store_true", help="snapshot: run the quick test-stairs check when due")
     ap.add_argument("--eval-bin", help="snapshot --check: the eval binary (default: cargo run --release --bin eval)")
     ap.add_argument("--foreground", action="store_true", help="start: wait for the trainer (for tests and scripts)")
-    ap.add_argument("--from", dest="source", help="branch: the source campaign whose run --campaign's run branches from")
+    ap.add_argument("--from", dest="source", help="branch: the source campaign whose run --campaign's run branches from; adopt: the folder with the chunk's latest.pt and metrics.csv")
+    ap.add_argument("--machine", default="elsewhere", help="adopt: where the chunk ran, for sessions.csv (default: elsewhere)")
     ap.add_argument("--at", type=int, help="branch: the source's iteration (default: its newest checkpoint)")
     args = ap.parse_args(argv)
     try:
@@ -783,6 +859,10 @@ def main(argv: list[str] | None = None) -> int:
             print(json.dumps(status(p), indent=2))
         elif args.action == "stop":
             print("stopped" if stop(p) else "not running")
+        elif args.action == "adopt":
+            if not args.source:
+                raise CampaignError("adopt needs --from DIR (the chunk's latest.pt and metrics.csv)")
+            print(json.dumps(adopt(p, Path(args.source), args.machine), indent=2))
         elif args.action == "branch":
             if not args.source:
                 raise CampaignError("branch needs --from SOURCE_CAMPAIGN")

@@ -91,6 +91,10 @@ class PpoCfg:
     """Whether a 3x3 stride-2 max-pool follows each conv layer (21 -> 17 -> 9 -> 7 -> 4 -> 2)."""
     cnn_features: int = 128
     """Expected width of the flattened encoder output; start-up fails if the conv stack gives another."""
+    symmetry_augmentation: bool = False
+    """Ours: append the left-right mirrored twin of every sample to each PPO mini-batch (rsl_rl's
+    `Symmetry` data augmentation; `stairdog.symmetry`), so that a turn learnt one way is learnt
+    the other way too. Doubles the samples each update sees."""
 
 
 @dataclass

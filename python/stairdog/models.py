@@ -294,6 +294,15 @@ def build_algorithm(
     computation, to bfloat16 rounding inside the encoder (tests/test_models.py bounds it).
     """
     cfg = rsl_train_cfg(ppo, num_steps_per_env, multi_gpu)
+    if ppo.symmetry_augmentation:
+        from stairdog.symmetry import make_augmentation
+
+        cfg["algorithm"]["symmetry_cfg"] = {
+            "use_data_augmentation": True,
+            "use_mirror_loss": False,
+            "mirror_loss_coeff": 0.0,
+            "data_augmentation_func": make_augmentation(getattr(env, "env", env)),
+        }
     if encoder_bf16 is None:
         encoder_bf16 = resolve_encoder_bf16(ppo.encoder_bf16, device)
     if encoder_bf16 and not (ppo.share_cnn_encoder and reuse_encoder):

@@ -10,6 +10,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
+
 def test_flipped_turns_swap_left_and_right_and_keep_the_rest(tmp_path):
     spec = importlib.util.spec_from_file_location("flipped_turns", ROOT / "tools" / "flipped_turns.py")
     mod = importlib.util.module_from_spec(spec)

@@ -10,7 +10,7 @@ import pytest
 import torch
 from tensordict import TensorDict
 
-from conftest import write_config
+from conftest import REPO, write_config
 from stairdog import VecEnv, train
 from stairdog.envs.rsl_adapter import HEIGHT_MAP, PROPRIO
 from stairdog.config import load_config
@@ -22,7 +22,7 @@ from stairdog.symmetry import Mirror, joint_map, make_augmentation, proprio_map
 
 @pytest.fixture(scope="module")
 def env():
-    return VecEnv("configs/stage1_pyramid_b.toml", 2, seed=0, threads=1)
+    return VecEnv(str(REPO / "configs" / "stage1_pyramid_b.toml"), 2, seed=0, threads=1)
 
 
 def test_mirroring_twice_gives_back_the_sample(env):

@@ -119,3 +119,11 @@ def test_training_with_the_augmentation_runs_and_reports_the_mirror_loss(tmp_pat
     with GracefulInterrupt() as stop:
         _, row = trainer.run_iteration(trainer.venv.get_observations(), RolloutStats(8, trainer.device), stop)
     assert math.isfinite(row["losses/symmetry"]) and row["losses/symmetry"] > 0
+
+
+def test_an_observation_group_without_a_mirror_is_refused(env):
+    aug = make_augmentation(env)
+    obs = TensorDict({PROPRIO: torch.zeros(2, env.proprio_dim), HEIGHT_MAP: torch.zeros(2, *env.height_map_shape),
+                      "privileged": torch.zeros(2, 3)}, batch_size=[2])
+    with pytest.raises(ValueError, match="privileged"):
+        aug(env=None, obs=obs, actions=None)

@@ -19,18 +19,9 @@ import sys
 import tomllib
 from pathlib import Path
 
+from stairdog.config import _toml_value
+
 FLIP = {"left": "right", "right": "left"}
-
-
-def toml_value(v: object) -> str:
-    """A TOML literal for the scalars a test row holds."""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float)):
-        return repr(v)
-    if isinstance(v, str):
-        return json.dumps(v)
-    raise ValueError(f"unexpected value {v!r} in a test row")
 
 
 def flipped_set(config_toml: str, terrain: str) -> str:
@@ -46,7 +37,7 @@ def flipped_set(config_toml: str, terrain: str) -> str:
         r = dict(r)
         if "turn" in r:
             r["turn"] = FLIP.get(r["turn"], r["turn"])
-        out.append("{" + ",".join(f"{k}={toml_value(v)}" for k, v in r.items()) + "}")
+        out.append("{" + ",".join(f"{k}={_toml_value(v)}" for k, v in r.items()) + "}")
     return f"terrain.{terrain}.test=[" + ",".join(out) + "]"
 
 
@@ -58,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         card = json.loads(args.card.read_text())
         print(flipped_set(card["config_toml"], args.terrain))
-    except (OSError, KeyError, ValueError) as e:
+    except (OSError, KeyError, ValueError, TypeError) as e:
         print(f"error: {args.card}: {e}", file=sys.stderr)
         return 2
     return 0

@@ -41,8 +41,9 @@ brings back `<run>/latest.pt` and `<run>/metrics.csv`) from copies of the run fo
 `latest.pt` becomes the run's newest checkpoint and DIR's `metrics.csv` its metrics. The chunk
 must continue this run: its metrics agree with the run's up to the iteration it started from, and
 the run's checkpoints past that iteration (local progress made meanwhile) are dropped. A session
-row (machine, threads, envs of the chunk's checkpoint) and a line in `command.txt` record it. The
-local trainer is stopped first if it runs; `start` then continues from the adopted checkpoint.
+row (the machine named, the chunk's threads, the time of adoption: the chunk's own start is not
+known) and a line in `command.txt` (envs, threads, device of the chunk's checkpoint) record it.
+The local trainer is stopped first if it runs; `start` then continues from the adopted checkpoint.
 """
 
 from __future__ import annotations
@@ -608,7 +609,8 @@ def adopt(p: Paths, src: Path, machine_text: str = "elsewhere") -> dict[str, Any
     except Exception as e:
         raise CampaignError(f"adopt: {e}") from e
     it, steps = int(payload["iteration"]), int(payload["env_steps"])
-    theirs = list(csv.DictReader(io.StringIO(metrics_through(metrics, it))))
+    text = metrics_through(metrics, it)
+    theirs = list(csv.DictReader(io.StringIO(text)))
     if not theirs or theirs[-1].get("iteration") != str(it):
         raise CampaignError(f"adopt: {metrics} does not reach the checkpoint's iteration {it}")
     ours = {r["iteration"]: r["env_steps"] for r in _read_csv(run.metrics)}
@@ -631,10 +633,9 @@ def adopt(p: Paths, src: Path, machine_text: str = "elsewhere") -> dict[str, Any
     data = ckpt.read_bytes()
     atomic_write_bytes(run.checkpoints / f"model_{it}.pt", data)
     atomic_write_bytes(run.latest, data)
-    atomic_write_text(run.metrics, metrics_through(metrics, it))
-    chunk_runner = tomllib.loads(str(payload.get("config_toml", ""))).get("runner", {})
-    envs, threads = chunk_runner.get("num_envs", ""), chunk_runner.get("threads", "")
-    device = chunk_runner.get("device", "")
+    atomic_write_text(run.metrics, text)
+    chunk_runner = payload.get("runner") or {}
+    envs, threads, device = (chunk_runner.get(k, "") for k in ("num_envs", "threads", "device"))
     with run.command.open("a", encoding="utf-8") as f:
         f.write(
             f"# iterations {start_it + 1}-{it} trained on {machine_text} ({envs} envs, {threads} threads, device {device}), "

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 import torch
+from tensordict import TensorDict
 
 from stairdog.envs.rsl_adapter import HEIGHT_MAP, PROPRIO
 
@@ -46,7 +47,17 @@ def joint_map(joint_names: list[str]) -> tuple[np.ndarray, np.ndarray]:
     return np.array(index), np.array(sign, dtype=np.float32)
 
 
-def proprio_map(layout: list[tuple[str, int, int]], joint_names: list[str], feet: int = 4) -> tuple[np.ndarray, np.ndarray]:
+def leg_map(joint_names: list[str]) -> np.ndarray:
+    """For each leg, in the order the joint names list them (the order of the feet in the
+    observation), the index of its mirror leg."""
+    legs = list(dict.fromkeys(name.split("_", 1)[0] for name in joint_names))
+    missing = [leg for leg in legs if MIRROR_SIDE.get(leg) not in legs]
+    if missing:
+        raise ValueError(f"legs {missing} have no mirror leg among {legs}")
+    return np.array([legs.index(MIRROR_SIDE[leg]) for leg in legs])
+
+
+def proprio_map(layout: list[tuple[str, int, int]], joint_names: list[str]) -> tuple[np.ndarray, np.ndarray]:
     """(index, sign) over the flat proprioceptive part of the observation (every segment of
     `layout` but the height grid)."""
     segs = {name: (off, size) for name, off, size in layout if name != "height_grid"}
@@ -64,11 +75,11 @@ def proprio_map(layout: list[tuple[str, int, int]], joint_names: list[str], feet
     }
     for name, (off, size) in segs.items():
         if name == "foot_heights":
+            foot = leg_map(joint_names)
+            feet = len(foot)
             n = size // feet
             if n * feet != size:
                 raise ValueError(f"foot_heights has {size} values, not a multiple of {feet} feet")
-            # Feet in leg order FL, FR, RL, RR: the mirror swaps 0 <-> 1 and 2 <-> 3.
-            foot = np.array([1, 0, 3, 2])
             idx = np.array([foot[f] * n + (n - i) % n for f in range(feet) for i in range(n)])
             index[off : off + size], sign[off : off + size] = off + idx, 1.0
         elif name in per_segment:
@@ -109,9 +120,14 @@ def make_augmentation(env: Any) -> Any:
     def augment(env: Any = None, obs: Any = None, actions: torch.Tensor | None = None) -> tuple[Any, Any]:
         out_obs = None
         if obs is not None:
-            twin = obs.clone()
-            twin[PROPRIO] = mirror.proprio(obs[PROPRIO])
-            twin[HEIGHT_MAP] = mirror.height_map(obs[HEIGHT_MAP])
+            other = set(obs.keys()) - {PROPRIO, HEIGHT_MAP}
+            if other:
+                raise ValueError(f"no mirror for observation groups {sorted(other)}")
+            twin = TensorDict(
+                {PROPRIO: mirror.proprio(obs[PROPRIO]), HEIGHT_MAP: mirror.height_map(obs[HEIGHT_MAP])},
+                batch_size=obs.batch_size,
+                device=obs.device,
+            )
             out_obs = torch.cat([obs, twin], dim=0)
         out_actions = None if actions is None else torch.cat([actions, mirror.actions(actions)], dim=0)
         return out_obs, out_actions

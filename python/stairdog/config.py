@@ -95,6 +95,13 @@ class PpoCfg:
     """Ours: append the left-right mirrored twin of every sample to each PPO mini-batch (rsl_rl's
     `Symmetry` data augmentation; `stairdog.symmetry`), so that a turn learnt one way is learnt
     the other way too. Doubles the samples each update sees."""
+    symmetry_mirror_loss_coef: float = 0.0
+    """Ours: weight of rsl_rl's mirror loss, the mean squared difference between the actor's mean
+    action and the mirror of its mean action on the mirrored observation, added to the PPO loss
+    (a direct pull toward a left-right symmetric policy; the augmentation's mirrored samples carry
+    the original samples' old log-probabilities, so where the policy is one-sided their ratios,
+    and with them their gradients, are small). 0: off. >= 0; works with or without
+    `symmetry_augmentation`."""
 
 
 @dataclass

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import contextlib
 import io
+import math
 import warnings
 from collections.abc import Iterator
 from itertools import chain
@@ -294,13 +295,16 @@ def build_algorithm(
     computation, to bfloat16 rounding inside the encoder (tests/test_models.py bounds it).
     """
     cfg = rsl_train_cfg(ppo, num_steps_per_env, multi_gpu)
-    if ppo.symmetry_augmentation:
+    coef = float(ppo.symmetry_mirror_loss_coef)
+    if not math.isfinite(coef) or coef < 0.0:
+        raise ValueError(f"ppo.symmetry_mirror_loss_coef must be a finite number >= 0, got {coef!r}")
+    if ppo.symmetry_augmentation or coef > 0.0:
         from stairdog.symmetry import make_augmentation
 
         cfg["algorithm"]["symmetry_cfg"] = {
-            "use_data_augmentation": True,
-            "use_mirror_loss": False,
-            "mirror_loss_coeff": 0.0,
+            "use_data_augmentation": bool(ppo.symmetry_augmentation),
+            "use_mirror_loss": coef > 0.0,
+            "mirror_loss_coeff": coef,
             "data_augmentation_func": make_augmentation(getattr(env, "env", env)),
         }
     if encoder_bf16 is None:

@@ -55,6 +55,10 @@ pub struct RewardCfg {
     /// the base frame, so a walk to a goal a few metres away is free and a run at the stairs is
     /// not. Must be finite and >= 0. Default 1.0.
     pub speed_soft_limit_mps: f32,
+    /// Path progress below which `stall_count` (ours) counts a step as stalled, m/s: the
+    /// remaining path length differenced per second (`path_approach_velocity`'s speed, unclipped).
+    /// Must be finite and >= 0. Default 0.1.
+    pub stall_speed_mps: f32,
     /// Term name -> weight (per second). Zero weights are skipped; an unknown name is an error.
     /// Default: the stage-1 table of [`RewardCfg::stage1_weights`].
     pub weights: BTreeMap<String, f32>,
@@ -106,6 +110,7 @@ impl Default for RewardCfg {
             joint_vel_excess_cap_rad_s: f32::INFINITY,
             stumble_force_ratio: 5.0,
             speed_soft_limit_mps: 1.0,
+            stall_speed_mps: 0.1,
             weights: Self::stage1_weights(),
         }
     }

@@ -40,6 +40,7 @@ pub const TERMS: &[(&str, TermFn)] = &[
     ("feet_air_count", feet_air_count),
     ("gait_diagonal_mismatch_count", gait_diagonal_mismatch_count),
     ("gait_trot_support", gait_trot_support),
+    ("stall_count", stall_count),
     ("action_rate_at_goal_l2", action_rate_at_goal_l2),
     ("termination", termination),
 ];
@@ -75,6 +76,12 @@ impl RewardTable {
             return Err(ConfigError::Invalid(format!(
                 "reward.speed_soft_limit_mps = {} must be finite and >= 0",
                 cfg.speed_soft_limit_mps
+            )));
+        }
+        if !(cfg.stall_speed_mps.is_finite() && cfg.stall_speed_mps >= 0.0) {
+            return Err(ConfigError::Invalid(format!(
+                "reward.stall_speed_mps = {} must be finite and >= 0",
+                cfg.stall_speed_mps
             )));
         }
         let cap = cfg.joint_vel_excess_cap_rad_s;

@@ -175,6 +175,15 @@ pub fn feet_air_count(c: &RewardCtx, _: &RewardCfg) -> f32 {
     c.feet_contact.iter().filter(|&&f| !f).count() as f32
 }
 
+/// Stall (ours): 1 on a step outside the goal region whose path progress (the remaining path
+/// length differenced per second) is below `stall_speed_mps`; 0 otherwise. Standing still short of
+/// the goal earns the per-step centering and navigation terms with no risk of a fall; this makes it
+/// cost. Counted per step, so it charges standing and jittering in place alike, and not the
+/// stillness the goal asks for.
+pub fn stall_count(c: &RewardCtx, p: &RewardCfg) -> f32 {
+    (!c.in_goal_region && c.path_approach_mps < p.stall_speed_mps) as u32 as f32
+}
+
 /// Stillness at the goal: ||a_t - a_{t-1}||^2 while inside the goal region.
 pub fn action_rate_at_goal_l2(c: &RewardCtx, _: &RewardCfg) -> f32 {
     if c.in_goal_region {

@@ -365,3 +365,38 @@ fn trot_support_pays_only_for_one_diagonal_pair_down_away_from_the_goal() {
         close(pays(other, false), 0.0);
     }
 }
+
+#[test]
+fn stall_counts_slow_progress_short_of_the_goal_and_not_at_it() {
+    let mut c = ctx();
+    let p = cfg(); // stall_speed_mps 0.1
+    c.path_approach_mps = 0.0; // standing short of the goal
+    close(stall_count(&c, &p), 1.0);
+    c.path_approach_mps = -0.3; // backing away along the path
+    close(stall_count(&c, &p), 1.0);
+    c.path_approach_mps = 0.09;
+    close(stall_count(&c, &p), 1.0);
+    c.path_approach_mps = 0.1; // at the threshold: progress
+    close(stall_count(&c, &p), 0.0);
+    c.path_approach_mps = 0.6;
+    close(stall_count(&c, &p), 0.0);
+    c.path_approach_mps = 0.0;
+    c.in_goal_region = true; // standing at the goal is what the task asks
+    close(stall_count(&c, &p), 0.0);
+    c.in_goal_region = false;
+    let strict = RewardCfg {
+        stall_speed_mps: 0.5,
+        ..cfg()
+    };
+    c.path_approach_mps = 0.3;
+    close(stall_count(&c, &strict), 1.0);
+    close(stall_count(&c, &p), 0.0);
+    for bad in [-0.1, f32::NAN, f32::INFINITY] {
+        let p = RewardCfg {
+            stall_speed_mps: bad,
+            ..cfg()
+        };
+        let e = RewardTable::new(&p).unwrap_err().to_string();
+        assert!(e.contains("stall_speed_mps"), "{e}");
+    }
+}

@@ -56,4 +56,3 @@ def test_distance_averages_each_arms_gap_to_the_first_over_shared_windows(tmp_pa
     # b: (0.5 + 1.0) / 2 windows it shares with a; c: (0 + 0 + 2) / 3. Equal goal and fall rates.
     assert table[2] == "| b | 0.750 | 0.000 | 0.000 | 0.000 | 0.000 |"
     assert table[3] == "| c | 0.667 | 0.000 | 0.000 | 0.000 | 0.000 |"
-

@@ -129,15 +129,16 @@ def test_an_observation_group_without_a_mirror_is_refused(env):
         aug(env=None, obs=obs, actions=None)
 
 
-def _mirror_gap(trainer, obs, mirror):
+def _mirror_gap(trainer, obs, venv):
     """Mean squared difference between the actor's mean action and the mirror of its mean action
     on the mirrored observation (what rsl_rl's mirror loss measures)."""
-    twin = TensorDict({PROPRIO: mirror.proprio(obs[PROPRIO]), HEIGHT_MAP: mirror.height_map(obs[HEIGHT_MAP])},
-                      batch_size=obs.batch_size)
+    aug = make_augmentation(venv)
+    both, _ = aug(env=None, obs=obs, actions=None)
     with torch.no_grad():
-        a = trainer.alg.actor(obs.clone())
-        b = trainer.alg.actor(twin)
-    return float(((a - mirror.actions(b)) ** 2).mean())
+        means = trainer.alg.actor(both)
+    n = obs.batch_size[0]
+    _, mirrored = aug(env=None, obs=None, actions=means[n:])
+    return float(((means[:n] - mirrored[n:]) ** 2).mean())
 
 
 def test_the_mirror_loss_pulls_the_policy_toward_its_mirror_image(tmp_path):
@@ -147,8 +148,7 @@ def test_the_mirror_loss_pulls_the_policy_toward_its_mirror_image(tmp_path):
     for coef in (0.0, 50.0):
         d = tmp_path / f"coef{coef:g}"
         d.mkdir()
-        config = write_config(d, ppo={"symmetry_mirror_loss_coef": coef, "num_mini_batches": 1,
-                                                          "num_learning_epochs": 4},
+        config = write_config(d, ppo={"symmetry_mirror_loss_coef": coef, "num_mini_batches": 1, "num_learning_epochs": 4},
                               runner={"num_envs": 8, "num_steps_per_env": 8})
         cfg = load_config(config)
         venv = VecEnv(str(config), 8, seed=0, threads=1)
@@ -159,14 +159,13 @@ def test_the_mirror_loss_pulls_the_policy_toward_its_mirror_image(tmp_path):
         else:
             assert sym is not None and sym.use_mirror_loss and not sym.use_data_augmentation
             assert sym.mirror_loss_coeff == coef
-        mirror = Mirror(list(venv.obs_layout), list(venv.joint_names))
         obs = trainer.venv.get_observations()
-        before = _mirror_gap(trainer, obs, mirror)
+        before = _mirror_gap(trainer, obs, venv)
         trainer.alg.train_mode()
         with GracefulInterrupt() as stop:
             trainer.run_iteration(trainer.venv.get_observations(), RolloutStats(8, trainer.device), stop)
         trainer.alg.eval_mode()
-        gaps[coef] = (before, _mirror_gap(trainer, obs, mirror))
+        gaps[coef] = (before, _mirror_gap(trainer, obs, venv))
     assert gaps[0.0][0] == pytest.approx(gaps[50.0][0])  # the same start
     assert gaps[50.0][1] < gaps[0.0][1]
     assert gaps[50.0][1] < gaps[50.0][0]

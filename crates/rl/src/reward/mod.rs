@@ -45,6 +45,29 @@ pub const TERMS: &[(&str, TermFn)] = &[
     ("termination", termination),
 ];
 
+/// The lower bound a finite reward setting must respect.
+#[derive(Clone, Copy)]
+enum Bound {
+    AtLeastZero,
+    AboveZero,
+}
+
+/// `Ok` if `value` (the setting `reward.<name>`) is finite and within `bound`, else an error
+/// naming the setting.
+fn finite_bound(name: &str, value: f32, bound: Bound) -> Result<(), ConfigError> {
+    let (ok, rule) = match bound {
+        Bound::AtLeastZero => (value >= 0.0, ">= 0"),
+        Bound::AboveZero => (value > 0.0, "> 0"),
+    };
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(ConfigError::Invalid(format!(
+            "reward.{name} = {value} must be finite and {rule}"
+        )))
+    }
+}
+
 /// The active (non-zero weight) terms of a config, resolved once at start-up.
 #[derive(Clone, Debug)]
 pub struct RewardTable {
@@ -60,30 +83,18 @@ impl RewardTable {
     /// Resolve the weight table; an unknown term name is an error naming it.
     pub fn new(cfg: &RewardCfg) -> Result<Self, ConfigError> {
         // f32::clamp panics on a negative or NaN bound: refuse it here, once.
-        if !(cfg.approach_max_mps.is_finite() && cfg.approach_max_mps >= 0.0) {
-            return Err(ConfigError::Invalid(format!(
-                "reward.approach_max_mps = {} must be finite and >= 0",
-                cfg.approach_max_mps
-            )));
-        }
-        if !(cfg.stumble_force_ratio.is_finite() && cfg.stumble_force_ratio > 0.0) {
-            return Err(ConfigError::Invalid(format!(
-                "reward.stumble_force_ratio = {} must be finite and > 0",
-                cfg.stumble_force_ratio
-            )));
-        }
-        if !(cfg.speed_soft_limit_mps.is_finite() && cfg.speed_soft_limit_mps >= 0.0) {
-            return Err(ConfigError::Invalid(format!(
-                "reward.speed_soft_limit_mps = {} must be finite and >= 0",
-                cfg.speed_soft_limit_mps
-            )));
-        }
-        if !(cfg.stall_speed_mps.is_finite() && cfg.stall_speed_mps >= 0.0) {
-            return Err(ConfigError::Invalid(format!(
-                "reward.stall_speed_mps = {} must be finite and >= 0",
-                cfg.stall_speed_mps
-            )));
-        }
+        finite_bound("approach_max_mps", cfg.approach_max_mps, Bound::AtLeastZero)?;
+        finite_bound(
+            "stumble_force_ratio",
+            cfg.stumble_force_ratio,
+            Bound::AboveZero,
+        )?;
+        finite_bound(
+            "speed_soft_limit_mps",
+            cfg.speed_soft_limit_mps,
+            Bound::AtLeastZero,
+        )?;
+        finite_bound("stall_speed_mps", cfg.stall_speed_mps, Bound::AtLeastZero)?;
         let cap = cfg.joint_vel_excess_cap_rad_s;
         if cap.is_nan() || cap <= 0.0 {
             return Err(ConfigError::Invalid(format!(

@@ -19,6 +19,17 @@ fn close(a: f32, b: f32) {
     assert!((a - b).abs() < 1e-5, "{a} != {b}");
 }
 
+/// Each of `bads`, set by `set` on the default config, makes `RewardTable::new` fail with an
+/// error naming `name`.
+fn assert_refused(name: &str, bads: &[f32], set: impl Fn(&mut RewardCfg, f32)) {
+    for &bad in bads {
+        let mut p = cfg();
+        set(&mut p, bad);
+        let e = RewardTable::new(&p).unwrap_err().to_string();
+        assert!(e.contains(name), "{bad}: {e}");
+    }
+}
+
 #[test]
 fn navigation_kernels_match_hand_values() {
     let mut c = ctx();
@@ -101,12 +112,9 @@ fn path_approach_is_gated_by_centerline_distance() {
 
 #[test]
 fn negative_or_nan_approach_clip_is_an_error() {
-    for bad in [-0.5, f32::NAN] {
-        let mut p = cfg();
-        p.approach_max_mps = bad;
-        let e = RewardTable::new(&p).unwrap_err().to_string();
-        assert!(e.contains("approach_max_mps"), "{e}");
-    }
+    assert_refused("approach_max_mps", &[-0.5, f32::NAN], |p, v| {
+        p.approach_max_mps = v
+    });
 }
 
 #[test]
@@ -166,14 +174,11 @@ fn a_foot_pushing_on_a_riser_face_is_a_stumble_and_one_on_a_tread_is_not() {
         ..cfg()
     };
     close(feet_stumble_count(&c, &lax), 3.0);
-    for bad in [0.0, -1.0, f32::NAN, f32::INFINITY] {
-        let p = RewardCfg {
-            stumble_force_ratio: bad,
-            ..cfg()
-        };
-        let e = RewardTable::new(&p).unwrap_err().to_string();
-        assert!(e.contains("stumble_force_ratio"), "{e}");
-    }
+    assert_refused(
+        "stumble_force_ratio",
+        &[0.0, -1.0, f32::NAN, f32::INFINITY],
+        |p, v| p.stumble_force_ratio = v,
+    );
 }
 
 #[test]
@@ -313,14 +318,11 @@ fn speed_excess_is_free_up_to_the_soft_limit_and_quadratic_past_it() {
         ..cfg()
     };
     close(base_speed_excess_l2(&c, &slow), 1.0);
-    for bad in [-0.1, f32::NAN, f32::INFINITY] {
-        let p = RewardCfg {
-            speed_soft_limit_mps: bad,
-            ..cfg()
-        };
-        let e = RewardTable::new(&p).unwrap_err().to_string();
-        assert!(e.contains("speed_soft_limit_mps"), "{e}");
-    }
+    assert_refused(
+        "speed_soft_limit_mps",
+        &[-0.1, f32::NAN, f32::INFINITY],
+        |p, v| p.speed_soft_limit_mps = v,
+    );
 }
 
 #[test]
@@ -391,12 +393,9 @@ fn stall_counts_slow_progress_short_of_the_goal_and_not_at_it() {
     c.path_approach_mps = 0.3;
     close(stall_count(&c, &strict), 1.0);
     close(stall_count(&c, &p), 0.0);
-    for bad in [-0.1, f32::NAN, f32::INFINITY] {
-        let p = RewardCfg {
-            stall_speed_mps: bad,
-            ..cfg()
-        };
-        let e = RewardTable::new(&p).unwrap_err().to_string();
-        assert!(e.contains("stall_speed_mps"), "{e}");
-    }
+    assert_refused(
+        "stall_speed_mps",
+        &[-0.1, f32::NAN, f32::INFINITY],
+        |p, v| p.stall_speed_mps = v,
+    );
 }

@@ -176,3 +176,47 @@ def test_a_negative_mirror_loss_weight_is_refused(tmp_path):
     cfg = load_config(config)
     with pytest.raises(ValueError, match="symmetry_mirror_loss_coef"):
         Trainer(VecEnv(str(config), 4, seed=0, threads=1), cfg.ppo, cfg.runner, "cpu")
+
+
+def test_the_twin_only_mirror_loss_gives_rsl_rls_loss_and_gradient(tmp_path):
+    # One mini-batch, PPO's forward pass on it, then the mirror term both ways: ours (the actor
+    # on the twins alone, the originals' means from PPO's pass) and rsl_rl's `Symmetry` (the actor
+    # on originals and twins). Same loss, same gradient on every parameter.
+    from rsl_rl.extensions import Symmetry
+
+    from stairdog.symmetry import TwinOnlyMirrorLoss
+
+    config = write_config(tmp_path, ppo={"symmetry_mirror_loss_coef": 1.0, "num_mini_batches": 1, "num_learning_epochs": 1},
+                          runner={"num_envs": 8, "num_steps_per_env": 8})
+    cfg = load_config(config)
+    venv = VecEnv(str(config), 8, seed=0, threads=1)
+    trainer = Trainer(venv, cfg.ppo, cfg.runner, "cpu")
+    alg = trainer.alg
+    assert isinstance(alg.symmetry, TwinOnlyMirrorLoss)
+    reference = Symmetry(env=alg.symmetry.env, data_augmentation_func=alg.symmetry.data_augmentation_func,
+                         use_mirror_loss=True, mirror_loss_coeff=1.0)
+    obs = trainer.venv.get_observations()
+    # A policy that is not symmetric yet: perturb the weights so that the gap is clearly nonzero.
+    torch.manual_seed(1)
+    with torch.no_grad():
+        for p in alg.actor.parameters():
+            p.add_(0.05 * torch.randn_like(p))
+    params = [p for p in alg.actor.parameters() if p.requires_grad]
+
+    def loss_and_grads(sym):
+        alg.actor.zero_grad()
+        batch = type("Batch", (), {"observations": obs.clone()})()
+        alg.actor(batch.observations, stochastic_output=True)
+        loss = sym.compute_loss(alg.actor, batch, obs.batch_size[0])
+        loss.backward()
+        return float(loss.detach()), [None if p.grad is None else p.grad.clone() for p in params]
+
+    ours, g_ours = loss_and_grads(alg.symmetry)
+    theirs, g_theirs = loss_and_grads(reference)
+    assert ours > 1e-6
+    assert ours == pytest.approx(theirs, rel=1e-5)
+    for a, b in zip(g_ours, g_theirs, strict=True):
+        assert (a is None) == (b is None)
+        if a is not None:
+            torch.testing.assert_close(a, b, rtol=1e-4, atol=1e-7)
+    assert any(a is not None and float(a.abs().max()) > 0 for a in g_ours)

@@ -121,6 +121,8 @@ class SharedEncoderPPO(PPO):
     actor's and once over the critic's parameters, so the encoder's gradient can be scaled by both.
     Data-parallel (rsl_rl's `multi_gpu_cfg`, gloo on CPU too): the gradients are all-reduced over
     the same de-duplicated parameters, so a shared encoder's are averaged once, not twice.
+    The symmetry extension, where configured, is `stairdog.symmetry.TwinOnlyMirrorLoss` (rsl_rl's
+    `Symmetry` with a cheaper mirror loss: the same loss and gradient).
     """
 
     def __init__(self, actor: nn.Module, critic: nn.Module, storage: Any, **kwargs: Any) -> None:
@@ -130,6 +132,17 @@ class SharedEncoderPPO(PPO):
             super().__init__(actor, critic, storage, **kwargs)
         optimizer = kwargs.get("optimizer", "adam")
         self.optimizer = resolve_optimizer(optimizer)(unique_parameters(self.actor, self.critic), lr=self.learning_rate)
+        if self.symmetry is not None:
+            from stairdog.symmetry import TwinOnlyMirrorLoss
+
+            s = self.symmetry
+            self.symmetry = TwinOnlyMirrorLoss(
+                env=s.env,
+                data_augmentation_func=s.data_augmentation_func,
+                use_data_augmentation=s.use_data_augmentation,
+                use_mirror_loss=s.use_mirror_loss,
+                mirror_loss_coeff=s.mirror_loss_coeff,
+            )
 
     def reduce_parameters(self) -> None:
         """Average every parameter's gradient over the ranks, each parameter once, in one

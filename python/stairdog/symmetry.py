@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 import torch
+from rsl_rl.extensions import Symmetry
 from tensordict import TensorDict
 
 from stairdog.envs.rsl_adapter import HEIGHT_MAP, PROPRIO
@@ -133,3 +134,30 @@ def make_augmentation(env: Any) -> Any:
         return out_obs, out_actions
 
     return augment
+
+
+class TwinOnlyMirrorLoss(Symmetry):
+    """rsl_rl's mirror loss with one extra actor pass on the twins instead of one on originals and
+    twins together (ours: same loss, same gradient, about half the term's cost).
+
+    Without data augmentation rsl_rl's `Symmetry.compute_loss` runs the actor on the mini-batch and
+    its mirrored twins (2B samples, forward and backward through the encoder), then uses the
+    originals' mean actions only as a detached target. Those means are the ones PPO's own forward
+    pass of the same mini-batch has just computed with the same weights (the Gaussian's mean), so
+    this takes them from the actor's distribution and runs the actor on the B twins alone. With
+    data augmentation on it is rsl_rl's `compute_loss` as is (the twins are then already in the
+    batch). On this CPU the mirror arm's iteration cost 2.3x a control's with rsl_rl's version.
+    """
+
+    def compute_loss(self, actor: Any, batch: Any, original_batch_size: int) -> torch.Tensor:
+        if self.use_data_augmentation:
+            return super().compute_loss(actor, batch, original_batch_size)
+        n = original_batch_size
+        means = actor.output_distribution_params[0]
+        if means.shape[0] != n:
+            raise RuntimeError(f"the actor's last distribution covers {means.shape[0]} samples, not the mini-batch's {n}")
+        both, _ = self.data_augmentation_func(env=self.env, obs=batch.observations, actions=None)
+        _, target = self.data_augmentation_func(env=self.env, obs=None, actions=means.detach())
+        twin_means = actor(both[n:].clone())
+        loss = torch.nn.functional.mse_loss(twin_means, target[n:])
+        return loss if self.use_mirror_loss else loss.detach()

@@ -146,7 +146,7 @@ class TwinOnlyMirrorLoss(Symmetry):
     pass of the same mini-batch has just computed with the same weights (the Gaussian's mean), so
     this takes them from the actor's distribution and runs the actor on the B twins alone. With
     data augmentation on it is rsl_rl's `compute_loss` as is (the twins are then already in the
-    batch). On this CPU the mirror arm's iteration cost 2.3x a control's with rsl_rl's version.
+    batch). `docs/perf.md` has the update 10.5-11.5 s with rsl_rl's version, 6.1-6.6 s with this one.
     """
 
     def compute_loss(self, actor: Any, batch: Any, original_batch_size: int) -> torch.Tensor:
@@ -158,6 +158,6 @@ class TwinOnlyMirrorLoss(Symmetry):
             raise RuntimeError(f"the actor's last distribution covers {means.shape[0]} samples, not the mini-batch's {n}")
         both, _ = self.data_augmentation_func(env=self.env, obs=batch.observations, actions=None)
         _, target = self.data_augmentation_func(env=self.env, obs=None, actions=means.detach())
-        twin_means = actor(both[n:].clone())
+        twin_means = actor(both[n:])
         loss = torch.nn.functional.mse_loss(twin_means, target[n:])
         return loss if self.use_mirror_loss else loss.detach()

@@ -50,3 +50,28 @@ def test_scale_zero_gives_the_mean_action(tmp_path):
     got = ort.InferenceSession(str(tmp_path / "zero.onnx"), providers=["CPUExecutionProvider"]).run(["actions"], {"obs": obs})[0]
     want = ort.InferenceSession(str(tmp_path / "mean.onnx"), providers=["CPUExecutionProvider"]).run(["actions"], {"obs": obs})[0]
     assert np.abs(got - want).max() < 1e-5
+
+
+def test_on_an_envs_own_observations_the_noise_is_unit_gaussian_and_new_at_every_step(tmp_path):
+    """What the diagnostic rests on: on the observations `eval` feeds it (not random vectors),
+    the draw has mean ~0 and std ~1 and is not the same from one control step to the next."""
+    from stairdog import VecEnv
+
+    _tool().export_noisy(CKPT, tmp_path / "noisy.onnx")
+    export_onnx(CKPT, tmp_path / "mean.onnx", verify=False)
+    config = tmp_path / "env.toml"
+    config.write_text(load_checkpoint(CKPT)[1]["config_toml"])
+    noisy = ort.InferenceSession(str(tmp_path / "noisy.onnx"), providers=["CPUExecutionProvider"])
+    mean = ort.InferenceSession(str(tmp_path / "mean.onnx"), providers=["CPUExecutionProvider"])
+    std = load_checkpoint(CKPT)[1]["actor_state_dict"]["distribution.std_param"].numpy()
+    env = VecEnv(str(config), 16, seed=0, threads=1)
+    obs = env.reset()
+    draws = []
+    for _ in range(40):
+        act = noisy.run(["actions"], {"obs": obs})[0]
+        draws.append((act - mean.run(["actions"], {"obs": obs})[0]) / std)
+        obs = env.step(act.astype(np.float32))[0]
+    z = np.stack(draws)  # [step, env, joint]
+    assert abs(float(z.mean())) < 0.1 and abs(float(z.std()) - 1.0) < 0.1
+    lag1 = np.corrcoef(z[:-1].ravel(), z[1:].ravel())[0, 1]
+    assert abs(lag1) < 0.2, f"draws of consecutive steps correlate ({lag1:.2f})"

@@ -5,11 +5,12 @@ it rather than with the mean action (docs/training.md, Log, twenty-fifth session
     python tools/noisy_policy.py policies/stage2_spiral.pt /tmp/spiral_noisy.onnx [--scale 1.0]
     target/release/eval --policy /tmp/spiral_noisy.onnx --terrain spiral --levels 5 --episodes 100
 
-The eval binary's ONNX runtime (tract) has no usable random-number op, so the noise is a
+The eval binary's ONNX runtime (tract) refused the exported `RandomNormalLike` (it wants a static
+shape), and whether its `RandomNormal` draws anew at every call was not checked; so the noise is a
 pseudo-random function of the observation, which changes at every control step: two uniforms
 u = frac(K * sin(obs @ W + c)) (fixed random W, seed `--seed`) through Box-Muller. Over random
-observations it has mean ~0 and std ~1 per joint (checked at export, and by
-tests/test_noisy_policy.py); it is not independent of the state in the statistical sense, which
+observations and over an env's own observations it has mean ~0 and std ~1 per joint (printed at
+export; tests/test_noisy_policy.py); it is not independent of the state in the statistical sense, which
 for a diagnostic of "does the mean action stall where sampling would not" is enough.
 """
 
@@ -22,7 +23,8 @@ from pathlib import Path
 
 import torch
 
-from stairdog.export import load_policy, sidecar, write_onnx
+from stairdog.export import load_actor, sidecar, write_onnx
+from stairdog.models import FlatObsPolicy
 
 
 class NoisyPolicy(torch.nn.Module):
@@ -52,14 +54,16 @@ def export_noisy(source: str | Path, out: str | Path, scale: float = 1.0, seed: 
     """Write the noisy policy of checkpoint `source` to `out` (.onnx, card beside it); returns
     the card plus the noise's mean and std over 4096 random observations."""
     out = Path(out)
-    path, payload, policy = load_policy(source)
-    state = payload["actor_state_dict"]
-    if "distribution.std_param" not in state:
-        raise ValueError(f"{path}: no `distribution.std_param` in the actor (not a Gaussian policy with a learned std)")
-    std = state["distribution.std_param"] * scale
-    noisy = NoisyPolicy(policy, std, int(payload["env"]["obs_dim"]), seed).eval()
+    path, payload, actor = load_actor(source)
+    facts = payload["env"]
+    # The std the trainer samples with: the distribution's own (clamped, scalar or log
+    # parameterised), which for rsl_rl's Gaussian does not depend on the mean it is given.
+    actor.distribution.update(torch.zeros(1, int(facts["action_dim"])))
+    std = actor.output_std.detach().reshape(-1) * scale
+    policy = FlatObsPolicy(actor, facts["proprio_dim"], tuple(facts["height_map_shape"])).eval()
+    noisy = NoisyPolicy(policy, std, int(facts["obs_dim"]), seed).eval()
     with torch.no_grad():
-        z = noisy.noise(torch.randn(4096, int(payload["env"]["obs_dim"])))
+        z = noisy.noise(torch.randn(4096, int(facts["obs_dim"])))
     card = write_onnx(noisy, sidecar(path, payload, out.name), out, verify=False)
     return {**card, "noise_mean": float(z.mean()), "noise_std": float(z.std()), "std_scale": scale}
 

@@ -41,8 +41,9 @@ VERIFY_TOLERANCE = 1e-5
 """Largest |onnxruntime - torch| accepted by the export's self-check."""
 
 
-def load_policy(source: str | Path) -> tuple[Path, dict[str, Any], FlatObsPolicy]:
-    """The checkpoint's deterministic actor over flat observations, in eval mode on CPU."""
+def load_actor(source: str | Path) -> tuple[Path, dict[str, Any], Any]:
+    """The checkpoint's training-time actor (rsl_rl's model, with its action distribution), in
+    eval mode on CPU."""
     path, payload = load_checkpoint(source, map_location="cpu")
     known = {f.name for f in dataclasses.fields(PpoCfg)}
     ppo = PpoCfg(**{k: v for k, v in payload["ppo"].items() if k in known})
@@ -53,8 +54,14 @@ def load_policy(source: str | Path) -> tuple[Path, dict[str, Any], FlatObsPolicy
         actor.load_state_dict(payload["actor_state_dict"])
     except (RuntimeError, ValueError) as e:
         raise CheckpointError(f"{path}: the actor cannot be rebuilt from its [ppo] table: {e}") from e
-    actor.eval()
-    return path, payload, FlatObsPolicy(actor, facts["proprio_dim"], shape).eval()  # type: ignore[arg-type]
+    return path, payload, actor.eval()
+
+
+def load_policy(source: str | Path) -> tuple[Path, dict[str, Any], FlatObsPolicy]:
+    """The checkpoint's deterministic actor over flat observations, in eval mode on CPU."""
+    path, payload, actor = load_actor(source)
+    facts = payload["env"]
+    return path, payload, FlatObsPolicy(actor, facts["proprio_dim"], tuple(facts["height_map_shape"])).eval()  # type: ignore[arg-type]
 
 
 def sidecar(path: Path, payload: dict[str, Any], onnx_name: str) -> dict[str, Any]:

@@ -176,6 +176,11 @@ pub struct LShapedCfg {
     /// `"uniform"` (per terrain, uniform between easy's and hard's, at every level). The test
     /// table is not affected. Default `"level"`.
     pub train_length: LengthRule,
+    /// Training: the stair width, `"level"` (easy to hard with the level: narrow stairs only with
+    /// high risers) or `"uniform"` (per terrain, uniform between easy's and hard's, at every
+    /// level, ours), so that low risers also come between narrow walls, as on the test stairs.
+    /// The test table is not affected. Default `"level"`.
+    pub train_width: LengthRule,
 }
 
 impl Default for LShapedCfg {
@@ -220,6 +225,7 @@ impl Default for LShapedCfg {
                 .collect(),
             walls: true,
             train_length: LengthRule::Level,
+            train_width: LengthRule::Level,
         }
     }
 }
@@ -242,6 +248,9 @@ pub struct SpiralCfg {
     /// terrain, uniform between easy's and hard's, at every level). The test table is not
     /// affected. Default `"level"`.
     pub train_length: LengthRule,
+    /// Training: the stair width, `"level"` or `"uniform"`, as for the L-shaped stairs (ours).
+    /// The test table is not affected. Default `"level"`.
+    pub train_width: LengthRule,
 }
 
 impl Default for SpiralCfg {
@@ -284,6 +293,7 @@ impl Default for SpiralCfg {
                 })
                 .collect(),
             train_length: LengthRule::Level,
+            train_width: LengthRule::Level,
         }
     }
 }

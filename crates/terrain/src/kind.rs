@@ -86,7 +86,8 @@ pub enum TurnChoice {
     Right,
 }
 
-/// How a training level sets its flight length (the L's second flight, the spiral's revolutions).
+/// How a training level sets its flight length (the L's second flight, the spiral's revolutions)
+/// or, under `train_width`, its width.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LengthRule {

@@ -233,6 +233,8 @@ pub(crate) fn resolve(
             let turn = draw_turn(l.turn, &mut rng);
             let ends = [c.easy.second_flight_m, c.hard.second_flight_m];
             draw_length(c.train_length, spec, ends, &mut l.second_flight_m, &mut rng);
+            let widths = [c.easy.width_m, c.hard.width_m];
+            draw_length(c.train_width, spec, widths, &mut l.width_m, &mut rng);
             v.flight(l.riser_m, l.tread_m, l.width_m)?;
             v.at_least_one("first_steps", l.first_steps)?;
             v.non_negative("second_flight_m", l.second_flight_m)?;
@@ -261,6 +263,8 @@ pub(crate) fn resolve(
             let turn = draw_turn(l.turn, &mut rng);
             let ends = [c.easy.revolutions, c.hard.revolutions];
             draw_length(c.train_length, spec, ends, &mut l.revolutions, &mut rng);
+            let widths = [c.easy.width_m, c.hard.width_m];
+            draw_length(c.train_width, spec, widths, &mut l.width_m, &mut rng);
             v.flight(l.riser_m, l.tread_m, l.width_m)?;
             v.positive("column_radius_m", l.column_radius_m)?;
             v.positive("revolutions", l.revolutions)?;
@@ -343,9 +347,11 @@ fn row<T: Lerp + Clone>(
     }
 }
 
-/// Under [`LengthRule::Uniform`], on a training level, replace the level's flight `length` by a
-/// draw uniform between the easy and hard rows' `ends`, from the terrain's seed; otherwise leave
-/// it. Called after the turn is drawn, so a seed's turn is the same under either rule.
+/// Under [`LengthRule::Uniform`], on a training level, replace the level's `length` (a flight
+/// length or the width) by a draw uniform between the easy and hard rows' `ends`, from the
+/// terrain's seed; otherwise leave it and draw nothing. Called after the turn is drawn (the width
+/// after the length), so a seed's turn, and its length under the length rule, are the same
+/// whichever rule the later draws use.
 fn draw_length(
     rule: LengthRule,
     spec: LevelSpec,
@@ -543,6 +549,47 @@ mod tests {
                 assert_eq!(b.unwrap(), resolve(kind, spec, &uni, s).unwrap(), "seeded");
                 let test = LevelSpec::Test { level: 2 };
                 assert_eq!(resolve(kind, test, &level, s), resolve(kind, test, &uni, s));
+            }
+        }
+    }
+
+    #[test]
+    fn uniform_width_gives_narrow_and_wide_stairs_at_every_training_level() {
+        let level = TerrainCfg::default();
+        let mut uni = TerrainCfg::default();
+        uni.lshaped.train_width = LengthRule::Uniform;
+        uni.spiral.train_width = LengthRule::Uniform;
+        for kind in [TerrainKind::LShaped, TerrainKind::Spiral] {
+            for lv in [0, 4, 9] {
+                let spec = LevelSpec::Train { level: lv };
+                let by_level = resolve(kind, spec, &level, 0).unwrap();
+                let ws: Vec<f32> = (0..64)
+                    .map(|s| {
+                        let p = resolve(kind, spec, &uni, s).unwrap();
+                        // Only the width moves: the riser, the turn and the lengths stay the
+                        // seed's under the level rule.
+                        let q = resolve(kind, spec, &level, s).unwrap();
+                        assert_eq!(p.riser_m, by_level.riser_m, "{kind} level {lv}");
+                        assert_eq!(p.turn(), q.turn(), "{kind} level {lv} seed {s}");
+                        if kind == TerrainKind::LShaped {
+                            assert_eq!(second_steps(&p), second_steps(&q), "level {lv} seed {s}");
+                        } else {
+                            assert_eq!(revolutions(&p), revolutions(&q), "level {lv} seed {s}");
+                        }
+                        p.width_m
+                    })
+                    .collect();
+                let (lo, hi) = ws
+                    .iter()
+                    .fold((f32::MAX, f32::MIN), |(a, b), &w| (a.min(w), b.max(w)));
+                // Easy 2.0 m, hard 1.4 m.
+                assert!(
+                    lo >= 1.4 - 1e-6 && hi <= 2.0 + 1e-6,
+                    "{kind} level {lv}: {lo}..{hi}"
+                );
+                assert!(lo < 1.5 && hi > 1.9, "{kind} level {lv}: {lo}..{hi}");
+                let test = LevelSpec::Test { level: 2 };
+                assert_eq!(resolve(kind, test, &level, 5), resolve(kind, test, &uni, 5));
             }
         }
     }

@@ -285,3 +285,15 @@ def test_adopt_takes_back_a_chunk_trained_elsewhere_and_drops_the_local_progress
     steps = [int(float(r["env_steps"])) for r in rows(p.run.metrics)]
     assert steps[copied + 3] - steps[copied + 2] == STEPS_PER_IT  # back to 4 envs x 8 steps
     assert steps[copied + 2] - steps[copied + 1] == 2 * STEPS_PER_IT  # the chunk's 8 envs
+
+
+def test_a_chunks_start_is_where_whole_rows_part_even_with_equal_env_steps():
+    row = lambda it, steps, r: {"iteration": str(it), "env_steps": str(steps), "reward": r}  # noqa: E731
+    shared = [row(1, 32, "0.1"), row(2, 64, "0.2")]
+    # The local run and the chunk both went on with the same envs: same env steps, other rewards.
+    ours = shared + [row(3, 96, "0.31"), row(4, 128, "0.41")]
+    theirs = shared + [row(3, 96, "0.35"), row(4, 128, "0.45"), row(5, 160, "0.5")]
+    assert campaign.shared_history_end(ours, theirs) == 2
+    assert campaign.shared_history_end(ours, shared) == 2
+    assert campaign.shared_history_end([], theirs) == 0
+    assert campaign.shared_history_end([row(1, 32, "0.9")], theirs) == 0

@@ -593,6 +593,20 @@ def branch(p: Paths, src: Paths, at: int | None = None) -> dict[str, Any]:
     return {"iteration": it, "env_steps": steps, "from": str(ckpt), "run": str(run.root), "differs": diff}
 
 
+def shared_history_end(ours: list[dict[str, str]], theirs: list[dict[str, str]]) -> int:
+    """The last iteration up to which two metrics.csv histories are the same row for row (0 if
+    none): where a chunk trained elsewhere began. Whole rows are compared, not env steps alone,
+    since a local run with the chunk's env count makes the same env steps per iteration (the
+    512-env arm of 2026-12-24, whose adoption was first logged as starting 6 iterations late)."""
+    mine = {r["iteration"]: r for r in ours}
+    end = 0
+    for r in theirs:
+        if mine.get(r["iteration"]) != r:
+            break
+        end = int(r["iteration"])
+    return end
+
+
 def adopt(p: Paths, src: Path, machine_text: str = "elsewhere") -> dict[str, Any]:
     """Make the checkpoint and metrics of a chunk trained elsewhere (`src/latest.pt`,
     `src/metrics.csv`) the run's own; returns the chunk's first and last iterations and the local
@@ -613,13 +627,7 @@ def adopt(p: Paths, src: Path, machine_text: str = "elsewhere") -> dict[str, Any
     theirs = list(csv.DictReader(io.StringIO(text)))
     if not theirs or theirs[-1].get("iteration") != str(it):
         raise CampaignError(f"adopt: {metrics} does not reach the checkpoint's iteration {it}")
-    ours = {r["iteration"]: r["env_steps"] for r in _read_csv(run.metrics)}
-    # The chunk started after the last iteration where both histories agree.
-    start_it = 0
-    for r in theirs:
-        if ours.get(r["iteration"]) != r["env_steps"]:
-            break
-        start_it = int(r["iteration"])
+    start_it = shared_history_end(_read_csv(run.metrics), theirs)
     if start_it == 0 or start_it >= it:
         raise CampaignError(
             f"adopt: {metrics} does not continue {run.metrics} (shared history ends at iteration {start_it}, the chunk's checkpoint is {it})"

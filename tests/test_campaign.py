@@ -274,6 +274,11 @@ def test_adopt_takes_back_a_chunk_trained_elsewhere_and_drops_the_local_progress
     last = rows(p.sessions)[-1]
     assert last["machine"] == "test host" and int(last["start_iteration"]) == copied and last["threads"] == "1"
     assert f"iterations {copied + 1}-{copied + 3} trained on test host (8 envs" in p.run.command.read_text()
+    # The adopted chunk is in the snapshot already, ready to commit.
+    assert info["snapshot"] == str(p.snap)
+    assert ckpt_iteration(p.snap / "latest.pt") == copied + 3
+    assert rows(p.snap / "metrics.csv") == rows(back / "metrics.csv")
+    assert rows(p.snap / "sessions.csv")[-1]["machine"] == "test host"
 
     # `start` continues from the adopted checkpoint at the run's own envs: one unbroken metrics.csv.
     proc = campaign.start(p, budget_s=600, nice=0, threads=1, python=sys.executable)

@@ -610,7 +610,8 @@ def shared_history_end(ours: list[dict[str, str]], theirs: list[dict[str, str]])
 def adopt(p: Paths, src: Path, machine_text: str = "elsewhere") -> dict[str, Any]:
     """Make the checkpoint and metrics of a chunk trained elsewhere (`src/latest.pt`,
     `src/metrics.csv`) the run's own; returns the chunk's first and last iterations and the local
-    checkpoints dropped. Stops the local trainer first if it is running."""
+    checkpoints dropped. Stops the local trainer first if it is running, and snapshots the
+    adopted state (`snapshot`) for an immediate commit."""
     ckpt, metrics = src / "latest.pt", src / "metrics.csv"
     for f in (ckpt, metrics):
         if not f.is_file():
@@ -664,7 +665,18 @@ def adopt(p: Paths, src: Path, machine_text: str = "elsewhere") -> dict[str, Any
             "start_env_steps": start_steps,
         },
     )
-    return {"from_iteration": start_it, "iteration": it, "env_steps": steps, "num_envs": envs, "dropped": dropped}
+    # The chunk is the campaign's costliest state (minutes of a GPU host), so it goes into the
+    # snapshot at once: a commit now keeps it should this machine go before the session's last
+    # snapshot (the twenty-sixth session's chunk was lost that way).
+    snap = snapshot(p)
+    return {
+        "from_iteration": start_it,
+        "iteration": it,
+        "env_steps": steps,
+        "num_envs": envs,
+        "dropped": dropped,
+        "snapshot": snap["snapshot"],
+    }
 
 
 def _iteration(name: str) -> int:
@@ -871,7 +883,9 @@ def main(argv: list[str] | None = None) -> int:
         elif args.action == "adopt":
             if not args.source:
                 raise CampaignError("adopt needs --from DIR (the chunk's latest.pt and metrics.csv)")
-            print(json.dumps(adopt(p, Path(args.source), args.machine), indent=2))
+            info = adopt(p, Path(args.source), args.machine)
+            print(json.dumps(info, indent=2))
+            print(f"snapshot written; commit it now: git add {info['snapshot']} && git commit", file=sys.stderr)
         elif args.action == "branch":
             if not args.source:
                 raise CampaignError("branch needs --from SOURCE_CAMPAIGN")

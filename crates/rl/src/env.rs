@@ -584,11 +584,24 @@ impl Env {
         let inp = ObsInput {
             state,
             terrain: &self.slot.terrain,
-            goal: self.goal,
+            goal: self.observed_goal(sh, state),
             last_action: &self.last_action,
             default_q: &sh.default_q,
         };
         write_obs(obs, &inp, &sh.cfg.obs, None);
+    }
+
+    /// The goal as the policy sees it from `state`: the goal, or with `obs.goal_lookahead_m` a
+    /// waypoint on the centerline ahead ([`crate::obs::goal::observed_goal`]).
+    pub fn observed_goal(&self, sh: &Shared, state: &RobotState) -> Pose2 {
+        crate::obs::goal::observed_goal(
+            self.slot.terrain.centerline(),
+            self.goal,
+            self.goal_s,
+            state.base_pos[0],
+            state.base_pos[1],
+            sh.cfg.obs.goal_lookahead_m,
+        )
     }
 
     /// Write the observation of the current state into `obs`.
@@ -600,10 +613,11 @@ impl Env {
     /// The observation of the current state, with the training noise drawn from this env's
     /// random stream when `noisy`.
     fn observe(&mut self, sh: &Shared, obs: &mut [f32], noisy: bool) {
+        let state = current(&self.external, &self.world);
         let inp = ObsInput {
-            state: current(&self.external, &self.world),
+            state,
             terrain: &self.slot.terrain,
-            goal: self.goal,
+            goal: self.observed_goal(sh, state),
             last_action: &self.last_action,
             default_q: &sh.default_q,
         };

@@ -444,3 +444,49 @@ fn an_off_path_limit_ends_training_episodes_as_falls_and_never_applies_in_evalua
         assert!(off.distance > 1e-4, "seed {seed} spawned on the line");
     }
 }
+
+#[test]
+fn a_goal_lookahead_changes_only_the_observed_goal_and_never_shows_it_farther_than_itself() {
+    // Same seed, zero actions, with and without the lookahead: rewards and every observation
+    // value outside the goal segment are bit-identical (the rewards and the noise draws use the
+    // goal, not what the policy is shown); the shown goal is never farther than the lookahead plus
+    // the base's and the goal's offsets from the centerline (spawns up to 0.3 m, goals 0.1 m, a
+    // little walked since: 2 m), and on the spiral some spawns see a waypoint instead of their goal.
+    let n = 8;
+    let a = vec![0.0f32; n * 12];
+    let run = |look: f32| {
+        let mut cfg = cfg_for(TerrainKind::Spiral);
+        cfg.obs.goal_lookahead_m = look;
+        let mut v = VecEnv::new(cfg, n, 21, 1).unwrap();
+        let mut b = bufs(&v);
+        v.reset(&mut b.obs).unwrap();
+        let mut obs = vec![b.obs.clone()];
+        let mut rew = vec![];
+        for _ in 0..10 {
+            v.step(&a, &mut b.obs, &mut b.rew, &mut b.term, &mut b.trunc)
+                .unwrap();
+            obs.push(b.obs.clone());
+            rew.push(b.rew.clone());
+        }
+        (obs, rew, v.obs_dim())
+    };
+    let (obs0, rew0, dim) = run(0.0);
+    let (obs1, rew1, _) = run(1.5);
+    assert_eq!(rew0, rew1, "the lookahead changed a reward");
+    let goal = 45..48;
+    let mut waypoints = 0;
+    for (o0, o1) in obs0.iter().zip(&obs1) {
+        for e in 0..n {
+            let (r0, r1) = (&o0[e * dim..(e + 1) * dim], &o1[e * dim..(e + 1) * dim]);
+            for k in (0..dim).filter(|k| !goal.contains(k)) {
+                assert_eq!(r0[k].to_bits(), r1[k].to_bits(), "env {e}, obs value {k}");
+            }
+            let shown = r1[45].hypot(r1[46]);
+            assert!(shown <= 2.0, "env {e}: goal shown {shown} m away");
+            if r0[45..48] != r1[45..48] {
+                waypoints += 1;
+            }
+        }
+    }
+    assert!(waypoints > 0, "no spawn saw a waypoint");
+}

@@ -98,6 +98,7 @@ impl EnvCfg {
             ("obs.noise_joint_vel", o.noise_joint_vel),
             ("obs.noise_height", o.noise_height),
             ("obs.foot_ring_radius_m", o.foot_ring_radius_m),
+            ("obs.goal_lookahead_m", o.goal_lookahead_m),
         ] {
             non_negative(k, v)?;
         }

@@ -38,6 +38,12 @@ pub struct ObsCfg {
     pub height_clip_m: f32,
     /// The goal position (robot yaw frame) is clipped to +-this per axis, m. Default 10.
     pub goal_clip_m: f32,
+    /// Observe a waypoint on the stair centerline this far ahead of the robot, m, instead of the
+    /// goal, for as long as the goal's own place on the centerline is farther than that (ours:
+    /// the paper observes the goal; a goal half a spiral turn away points through the column).
+    /// The waypoint's heading is the centerline's direction of travel there. Rewards and
+    /// success still use the goal. 0 observes the goal throughout. Default 0.
+    pub goal_lookahead_m: f32,
 }
 
 impl Default for ObsCfg {
@@ -58,6 +64,7 @@ impl Default for ObsCfg {
             grid_height_offset_m: 0.3,
             height_clip_m: 1.0,
             goal_clip_m: 10.0,
+            goal_lookahead_m: 0.0,
         }
     }
 }

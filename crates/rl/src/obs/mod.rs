@@ -2,6 +2,7 @@
 
 pub mod build;
 pub mod cfg;
+pub mod goal;
 pub mod layout;
 
 pub use cfg::ObsCfg;

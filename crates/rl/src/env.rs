@@ -172,6 +172,9 @@ pub struct Env {
     start_d_goal: f32,
     /// Along-centerline distance to the goal after the last step (or at the reset), m.
     prev_d_path: f32,
+    /// Arc length of the base's projection on the centerline after the last step (or at the
+    /// reset), m: the projection the rewards made, reused by the observed goal.
+    base_s: f32,
     last_action: [f32; 12],
     acc: EpisodeAccum,
     /// Time-out of the current episode, control steps (random for a training env's first).
@@ -233,6 +236,7 @@ impl Env {
             prev_d_goal: 0.0,
             start_d_goal: 0.0,
             prev_d_path: 0.0,
+            base_s: 0.0,
             last_action: [0.0; 12],
             acc: EpisodeAccum::default(),
             time_limit_steps,
@@ -344,8 +348,9 @@ impl Env {
         self.world.reset(&rs);
         self.external = None;
         // The approach terms difference these distances: start from the spawn actually used.
-        let (d_goal, d_path, _) = self.goal_distances(rs.base_pos[0], rs.base_pos[1]);
+        let (d_goal, d_path, proj) = self.goal_distances(rs.base_pos[0], rs.base_pos[1]);
         (self.prev_d_goal, self.prev_d_path) = (d_goal, d_path);
+        self.base_s = proj.s;
         self.start_d_goal = d_goal;
         self.last_action = [0.0; 12];
         self.acc.reset(sh.rewards.len(), rs.base_pos[2]);
@@ -481,6 +486,7 @@ impl Env {
         };
         self.prev_d_goal = d_goal;
         self.prev_d_path = d_path;
+        self.base_s = proj.s;
         let reward = sh.rewards.compute(&ctx, dt, &mut self.per_term);
         self.acc.push(
             s.lin_vel_w[0].hypot(s.lin_vel_w[1]),
@@ -581,25 +587,27 @@ impl Env {
     /// The noise-free observation `state` would give on this env's terrain, goal and last
     /// action (checking another simulator's state against this env's; nothing changes).
     pub fn observation_of(&self, sh: &Shared, state: &RobotState, obs: &mut [f32]) {
+        let [x, y, _] = state.base_pos;
+        let base_s = self.slot.terrain.centerline().project(x, y).s;
         let inp = ObsInput {
             state,
             terrain: &self.slot.terrain,
-            goal: self.observed_goal(sh, state),
+            goal: self.observed_goal(sh, base_s),
             last_action: &self.last_action,
             default_q: &sh.default_q,
         };
         write_obs(obs, &inp, &sh.cfg.obs, None);
     }
 
-    /// The goal as the policy sees it from `state`: the goal, or with `obs.goal_lookahead_m` a
-    /// waypoint on the centerline ahead ([`crate::obs::goal::observed_goal`]).
-    pub fn observed_goal(&self, sh: &Shared, state: &RobotState) -> Pose2 {
+    /// The goal as the policy sees it from a base at arc length `base_s` of the centerline: the
+    /// goal, or with `obs.goal_lookahead_m` a waypoint on the centerline ahead
+    /// ([`crate::obs::goal::observed_goal`]).
+    fn observed_goal(&self, sh: &Shared, base_s: f32) -> Pose2 {
         crate::obs::goal::observed_goal(
             self.slot.terrain.centerline(),
             self.goal,
             self.goal_s,
-            state.base_pos[0],
-            state.base_pos[1],
+            base_s,
             sh.cfg.obs.goal_lookahead_m,
         )
     }
@@ -613,11 +621,10 @@ impl Env {
     /// The observation of the current state, with the training noise drawn from this env's
     /// random stream when `noisy`.
     fn observe(&mut self, sh: &Shared, obs: &mut [f32], noisy: bool) {
-        let state = current(&self.external, &self.world);
         let inp = ObsInput {
-            state,
+            state: current(&self.external, &self.world),
             terrain: &self.slot.terrain,
-            goal: self.observed_goal(sh, state),
+            goal: self.observed_goal(sh, self.base_s),
             last_action: &self.last_action,
             default_q: &sh.default_q,
         };

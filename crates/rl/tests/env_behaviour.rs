@@ -460,22 +460,35 @@ fn a_goal_lookahead_changes_only_the_observed_goal_and_never_shows_it_farther_th
         let mut v = VecEnv::new(cfg, n, 21, 1).unwrap();
         let mut b = bufs(&v);
         v.reset(&mut b.obs).unwrap();
+        // Each env's base distance from the centerline with each observation: a waypoint
+        // (on the line, 1.5 m along it) is never farther than 1.5 m plus that.
+        let off = |v: &VecEnv| -> Vec<f32> {
+            v.envs()
+                .iter()
+                .map(|e| {
+                    let p = e.state().base_pos;
+                    e.slot().terrain.centerline().project(p[0], p[1]).distance
+                })
+                .collect()
+        };
         let mut obs = vec![b.obs.clone()];
+        let mut offs = vec![off(&v)];
         let mut rew = vec![];
         for _ in 0..10 {
             v.step(&a, &mut b.obs, &mut b.rew, &mut b.term, &mut b.trunc)
                 .unwrap();
             obs.push(b.obs.clone());
+            offs.push(off(&v));
             rew.push(b.rew.clone());
         }
-        (obs, rew, v.obs_dim())
+        (obs, rew, offs, v.obs_dim())
     };
-    let (obs0, rew0, dim) = run(0.0);
-    let (obs1, rew1, _) = run(1.5);
+    let (obs0, rew0, _, dim) = run(0.0);
+    let (obs1, rew1, offs, _) = run(1.5);
     assert_eq!(rew0, rew1, "the lookahead changed a reward");
     let goal = 45..48;
     let mut waypoints = 0;
-    for (o0, o1) in obs0.iter().zip(&obs1) {
+    for ((o0, o1), off) in obs0.iter().zip(&obs1).zip(&offs) {
         for e in 0..n {
             let (r0, r1) = (&o0[e * dim..(e + 1) * dim], &o1[e * dim..(e + 1) * dim]);
             for k in (0..dim).filter(|k| !goal.contains(k)) {
@@ -485,6 +498,11 @@ fn a_goal_lookahead_changes_only_the_observed_goal_and_never_shows_it_farther_th
             assert!(shown <= 2.0, "env {e}: goal shown {shown} m away");
             if r0[45..48] != r1[45..48] {
                 waypoints += 1;
+                assert!(
+                    shown <= 1.5 + off[e] + 1e-3,
+                    "env {e}: waypoint shown {shown} m away, base {} m off the line",
+                    off[e]
+                );
             }
         }
     }

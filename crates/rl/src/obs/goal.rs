@@ -3,7 +3,8 @@
 
 use stairdog_terrain::{Centerline, Pose2};
 
-/// The pose the policy observes as its goal from a base at `(x, y)`.
+/// The pose the policy observes as its goal from a base whose projection on `line` is at arc
+/// length `base_s` (the env has it from its reward's projection, so none is made twice).
 ///
 /// `goal_s` is the goal's arc length on `line`. With `lookahead_m > 0` and the goal more than
 /// `lookahead_m` along the line from the base's own projection, this is the centerline point
@@ -13,16 +14,12 @@ pub fn observed_goal(
     line: &Centerline,
     goal: Pose2,
     goal_s: f32,
-    x: f32,
-    y: f32,
+    base_s: f32,
     lookahead_m: f32,
 ) -> Pose2 {
-    if lookahead_m <= 0.0 {
-        return goal;
-    }
-    let s = line.project(x, y).s;
+    let s = base_s;
     let ahead = goal_s - s;
-    if ahead.abs() <= lookahead_m {
+    if lookahead_m <= 0.0 || ahead.abs() <= lookahead_m {
         return goal;
     }
     let target = s + lookahead_m.copysign(ahead);
@@ -70,7 +67,13 @@ mod tests {
         let (goal, gs) = top_goal(&t);
         let p = t.centerline().point_at(0.5);
         assert_eq!(
-            observed_goal(t.centerline(), goal, gs, p[0], p[1], 0.0),
+            observed_goal(
+                t.centerline(),
+                goal,
+                gs,
+                t.centerline().project(p[0], p[1]).s,
+                0.0
+            ),
             goal
         );
     }
@@ -86,7 +89,7 @@ mod tests {
             let line = t.centerline();
             let (goal, gs) = top_goal(&t);
             let [x, y, _] = line.point_at(0.4);
-            let w = observed_goal(line, goal, gs, x, y, 1.5);
+            let w = observed_goal(line, goal, gs, line.project(x, y).s, 1.5);
             let on = line.project(w.x, w.y);
             assert!(
                 on.distance < 1e-3,
@@ -100,9 +103,15 @@ mod tests {
             );
             let dyaw = crate::geom::wrap_angle(w.yaw - line.yaw_at(1.9));
             assert!(dyaw.abs() < 1e-5, "{kind}: waypoint heading off by {dyaw}");
-            // The spiral's goal is around the column: the waypoint is nearer and elsewhere.
+            // The goal is near the top: the waypoint is nearer and elsewhere.
             let d = |p: Pose2| (p.x - x).hypot(p.y - y);
             assert!(d(w) <= 1.5 + 1e-4, "{kind}: waypoint {} m away", d(w));
+            assert!(
+                d(goal) > d(w) + 0.5,
+                "{kind}: goal {} m, waypoint {} m",
+                d(goal),
+                d(w)
+            );
         }
     }
 
@@ -112,7 +121,10 @@ mod tests {
         let line = t.centerline();
         let (goal, gs) = top_goal(&t);
         let [x, y, _] = line.point_at(gs - 1.0);
-        assert_eq!(observed_goal(line, goal, gs, x, y, 1.5), goal);
+        assert_eq!(
+            observed_goal(line, goal, gs, line.project(x, y).s, 1.5),
+            goal
+        );
     }
 
     #[test]
@@ -127,7 +139,7 @@ mod tests {
             yaw: 0.0,
         };
         let [x, y, _] = line.point_at(3.0);
-        let w = observed_goal(line, goal, gs, x, y, 1.0);
+        let w = observed_goal(line, goal, gs, line.project(x, y).s, 1.0);
         assert!((line.project(w.x, w.y).s - 2.0).abs() < 1e-3);
         let back = crate::geom::wrap_angle(line.yaw_at(2.0) + std::f32::consts::PI);
         assert!(crate::geom::wrap_angle(w.yaw - back).abs() < 1e-5);

@@ -10,9 +10,10 @@ import signal
 import subprocess
 import time
 
+import numpy as np
 import pytest
 
-from eval_support import REPO, eval_binary, recorded_run, short_config, untrained_policy
+from eval_support import REPO, eval_binary, recorded_run, run_eval, short_config, untrained_policy
 from stairdog.analysis.mcap_read import TOPICS, check_crcs, open_reader, read_episodes
 
 SCHEMAS = {
@@ -20,6 +21,7 @@ SCHEMAS = {
     "/scene": ("foxglove.SceneUpdate", "protobuf", "protobuf"),
     "/goal": ("foxglove.SceneUpdate", "protobuf", "protobuf"),
     "/centerline": ("foxglove.SceneUpdate", "protobuf", "protobuf"),
+    "/waypoint": ("foxglove.SceneUpdate", "protobuf", "protobuf"),
     "/joint_states": ("foxglove.JointStates", "protobuf", "protobuf"),
     "/eval/step": ("stairdog.EvalStep", "jsonschema", "json"),
     "/robot_description": ("std_msgs/msg/String", "ros2msg", "cdr"),
@@ -84,6 +86,37 @@ def test_episodes_read_back_with_their_scene_goal_and_path(results):
             assert x0 == pytest.approx(-0.5, abs=1e-3) and abs(y0) <= 0.3 + 1e-3  # the paper's start
             t = ep.series("t_s")
             assert t[0] == 0.0 and (t[1:] > t[:-1]).all()
+            assert ep.waypoints == []  # no lookahead in configs/eval.toml: the goal is always observed
+
+
+def test_a_lookahead_run_records_the_observed_waypoint_on_the_centerline_ahead(tmp_path, tmp_path_factory):
+    # The goal of a 14 cm spiral is farther than 0.5 m along the stairs from the spawn, so with
+    # obs.goal_lookahead_m = 0.5 the policy observes a waypoint from the first step on.
+    exe, policy = eval_binary(tmp_path_factory), untrained_policy(tmp_path_factory)
+    cfg = short_config(tmp_path, 1.0)
+    out = tmp_path / "out"
+    proc = run_eval(exe, "--policy", str(policy), "--config", str(cfg), "--episode-s", "0", "--terrain", "spiral",
+                    "--levels", "6", "--episodes", "1", "--record", "1", "--seed", "3", "--out", str(out),
+                    "--set", "obs.goal_lookahead_m=0.5")
+    assert proc.returncode == 0, proc.stderr
+    (ep,) = read_episodes(out / "mcap" / "spiral_L6.mcap")
+    assert len(ep.waypoints) == len(ep.base_xyz) > 10  # every recorded pose, the spawn's included
+    a, b = ep.centerline[:-1, :2], ep.centerline[1:, :2]
+    base_at = {round(t, 3): xyz for t, xyz in zip(ep.tf_t_s, ep.base_xyz)}
+    gx, gy, _ = ep.goal
+    for t, x, y, _ in ep.waypoints:
+        # on the centerline polyline ...
+        ab, ap = b - a, np.array([x, y]) - a
+        u = np.clip((ap * ab).sum(1) / (ab * ab).sum(1), 0.0, 1.0)
+        assert np.min(np.hypot(*(ap - u[:, None] * ab).T)) < 1e-3, (t, x, y)
+        # ... and nearer the base than the goal is
+        bx, by, _ = base_at[round(t, 3)]
+        assert np.hypot(x - bx, y - by) < np.hypot(gx - bx, gy - by), t
+    # the replay plot draws them (its one extra series)
+    from stairdog.analysis.replay import plot_episode
+
+    png = plot_episode(ep, tmp_path / "ep.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def test_an_interrupted_eval_leaves_readable_files(tmp_path, tmp_path_factory):

@@ -612,6 +612,12 @@ impl Env {
         )
     }
 
+    /// The goal the policy's observation of the current state shows: the goal, or with
+    /// `obs.goal_lookahead_m` the centerline waypoint ahead of the base (what a recording draws).
+    pub fn shown_goal(&self, sh: &Shared) -> Pose2 {
+        self.observed_goal(sh, self.base_s)
+    }
+
     /// Write the observation of the current state into `obs`.
     pub fn write_obs(&mut self, sh: &Shared, obs: &mut [f32]) {
         let noisy = sh.mode == Mode::Train && sh.cfg.obs.noise;

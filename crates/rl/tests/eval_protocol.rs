@@ -256,6 +256,7 @@ fn a_recording_holds_every_channel_with_its_schema_in_time_order() {
         ("/scene", "foxglove.SceneUpdate", "protobuf"),
         ("/goal", "foxglove.SceneUpdate", "protobuf"),
         ("/centerline", "foxglove.SceneUpdate", "protobuf"),
+        ("/waypoint", "foxglove.SceneUpdate", "protobuf"),
         ("/joint_states", "foxglove.JointStates", "protobuf"),
         ("/eval/step", "stairdog.EvalStep", "json"),
         ("/robot_description", "std_msgs/msg/String", "cdr"),
@@ -269,6 +270,8 @@ fn a_recording_holds_every_channel_with_its_schema_in_time_order() {
     // spawn, one pose per step but the last (the env has reset by then).
     assert_eq!(topics["/scene"].2, 2);
     assert_eq!(topics["/robot_description"].2, 1);
+    // No lookahead: the policy always observes the goal, so each spawn only clears the marker.
+    assert_eq!(topics["/waypoint"].2, 2);
     let steps: usize = r.episodes[..2]
         .iter()
         .map(|e| (e.duration_s / 0.02).round() as usize)
@@ -359,6 +362,11 @@ fn recorder_writes_episodes_in_episode_order_whatever_order_they_finish_in() {
             feet_contact: [true; 4],
             reward: 0.1,
             terms: vec![0.0, 0.1],
+            shown_goal: Pose2 {
+                x: 1.0,
+                y: 0.0,
+                yaw: 0.0,
+            },
         })
     };
     let stats = |episode: usize| {
@@ -441,4 +449,131 @@ fn recorder_writes_episodes_in_episode_order_whatever_order_they_finish_in() {
     assert_eq!(order[0].1, 0);
     assert_eq!(order[3].1, 60_000_000);
     assert_eq!(order[4].1, 1_060_000_000);
+}
+
+#[test]
+fn the_waypoint_marker_follows_the_observed_waypoint_and_is_cleared_once_the_goal_is_observed() {
+    use foxglove::messages::SceneUpdate;
+    use prost::Message;
+    use stairdog_rl::bank::TerrainBank;
+    use stairdog_rl::episode::{EndReason, EpisodeStats};
+    use stairdog_rl::record::{Event, Frame, RecordMeta, Recorder, WAYPOINT_TOPIC};
+    use stairdog_sim::{NUM_BODIES, Pose};
+    use stairdog_terrain::{LevelSpec, Pose2};
+    let dir = tmpdir("eval-waypoint");
+    let cfg = short_cfg(1.0);
+    let bank = TerrainBank::single(
+        &cfg,
+        TerrainKind::Spiral,
+        LevelSpec::Test { level: 0 },
+        1,
+        1,
+    )
+    .unwrap();
+    let slot = bank.get(0, 0, 0).clone();
+    let path = dir.join("waypoint.mcap");
+    let rec = Recorder::start(RecordMeta {
+        path: path.clone(),
+        terrain: TerrainKind::Spiral,
+        level: 1,
+        riser_m: 0.04,
+        policy: "test".into(),
+        seed: 0,
+        episodes: 1,
+        step_dt_s: 0.02,
+        goal_pos_tolerance_m: 0.25,
+        goal_yaw_tolerance_rad: 0.35,
+        term_names: vec!["a"],
+        model: RobotModel::go2().unwrap(),
+    })
+    .unwrap();
+    let goal = Pose2 {
+        x: 2.0,
+        y: 1.0,
+        yaw: 0.5,
+    };
+    let near = |x: f32| Pose2 {
+        x,
+        y: 0.2,
+        yaw: 0.1,
+    };
+    let frame = |step: u32, shown_goal: Pose2| {
+        Box::new(Frame {
+            step,
+            bodies: [Pose::IDENTITY; NUM_BODIES],
+            lin_vel_w: [0.0; 3],
+            q: [0.0; 12],
+            qd: [0.0; 12],
+            tau: [0.0; 12],
+            abs_power_w: 1.0,
+            power_w: 0.5,
+            feet_contact: [true; 4],
+            reward: 0.1,
+            terms: vec![0.1],
+            shown_goal,
+        })
+    };
+    // Spawn and step 1 observe waypoints, steps 2 and 3 the goal, step 4 a waypoint again.
+    let shown = [near(0.5), near(0.7), goal, goal, near(0.9)];
+    rec.send(Event::Start {
+        episode: 0,
+        slot,
+        goal,
+        frame: frame(0, shown[0]),
+    });
+    for (step, &g) in shown.iter().enumerate().skip(1) {
+        rec.send(Event::Step {
+            episode: 0,
+            frame: frame(step as u32, g),
+        });
+    }
+    rec.send(Event::End {
+        episode: 0,
+        steps: 5,
+        reward: 0.0,
+        terms: vec![0.0],
+        stats: Box::new(EpisodeStats {
+            kind_index: 0,
+            level: 0,
+            reason: EndReason::TimeOut,
+            fall: Default::default(),
+            success: false,
+            duration_s: 0.1,
+            mean_speed_mps: 0.0,
+            climb_rate_mps: 0.0,
+            pos_error_m: 1.0,
+            heading_error_rad: 0.0,
+            mean_power_w: 1.0,
+            gait: Default::default(),
+            term_sums: vec![],
+        }),
+    });
+    rec.finish().unwrap();
+    let (_, messages) = read_mcap(&path);
+    let updates: Vec<(u64, SceneUpdate)> = messages
+        .iter()
+        .filter(|m| m.0 == WAYPOINT_TOPIC)
+        .map(|m| (m.1, SceneUpdate::decode(m.2.as_slice()).unwrap()))
+        .collect();
+    // Markers at steps 0 and 1, one deletion at step 2 (none at step 3), a marker at step 4.
+    let times: Vec<u64> = updates.iter().map(|u| u.0 / 20_000_000).collect();
+    assert_eq!(times, vec![0, 1, 2, 4]);
+    for (i, x) in [(0usize, 0.5f64), (1, 0.7), (3, 0.9)] {
+        let u = &updates[i].1;
+        assert!(u.deletions.is_empty());
+        let pos = u.entities[0].arrows[0]
+            .pose
+            .as_ref()
+            .unwrap()
+            .position
+            .unwrap();
+        assert!(
+            (pos.x - x).abs() < 1e-6 && (pos.y - 0.2).abs() < 1e-6,
+            "{i}: {pos:?}"
+        );
+    }
+    let del = &updates[2].1;
+    assert!(del.entities.is_empty());
+    assert_eq!(del.deletions.len(), 1);
+    assert_eq!(del.deletions[0].id, updates[0].1.entities[0].id);
 }

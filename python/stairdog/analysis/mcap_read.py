@@ -19,7 +19,7 @@ from mcap.records import Schema
 from mcap.stream_reader import StreamReader
 from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoderFactory
 
-TOPICS = ["/tf", "/scene", "/goal", "/centerline", "/joint_states", "/eval/step", "/robot_description"]
+TOPICS = ["/tf", "/scene", "/goal", "/centerline", "/waypoint", "/joint_states", "/eval/step", "/robot_description"]
 """Every channel of a recording."""
 
 
@@ -80,6 +80,9 @@ class Episode:
     centerline: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     goal: tuple[float, float, float] = (0.0, 0.0, 0.0)
     """Goal x, y (m) and yaw (rad)."""
+    waypoints: list[tuple[float, float, float, float]] = field(default_factory=list)
+    """`/waypoint` markers: (t_s, x, y, yaw) of each step whose observation showed a centerline
+    waypoint instead of the goal (`obs.goal_lookahead_m`); empty when the goal was always shown."""
     tf_t_s: list[float] = field(default_factory=list)
     base_xyz: list[tuple[float, float, float]] = field(default_factory=list)
     steps: list[dict[str, Any]] = field(default_factory=list)
@@ -123,6 +126,11 @@ def read_episodes(path: str | Path) -> list[Episode]:
             if topic == "/goal":
                 arrow = obj.entities[0].arrows[0].pose
                 ep.goal = (arrow.position.x, arrow.position.y, _yaw(arrow.orientation))
+            elif topic == "/waypoint":
+                for e in obj.entities:  # a deletion (the goal observed again) has none
+                    arrow = e.arrows[0].pose
+                    t = (message.log_time - t0) * 1e-9
+                    ep.waypoints.append((t, arrow.position.x, arrow.position.y, _yaw(arrow.orientation)))
             elif topic == "/centerline":
                 ep.centerline = np.array([(p.x, p.y, p.z) for p in obj.entities[0].lines[0].points])
             elif topic == "/tf":

@@ -63,6 +63,9 @@ def plot_episode(ep: Episode, out: str | Path) -> Path:
     if len(path):
         top.plot(path[:, 0], path[:, 1], color="#d62728", lw=1.8, label="base path")
         top.plot(path[0, 0], path[0, 1], "o", color="#d62728", label="start")
+    if ep.waypoints:
+        wp = np.array(ep.waypoints)
+        top.plot(wp[:, 1], wp[:, 2], ".", color="#f08c1a", ms=3, label="observed waypoint")
     gx, gy, gyaw = ep.goal
     top.plot(gx, gy, "*", color="#2ca02c", ms=14, label="goal")
     top.annotate("", xy=(gx + 0.4 * np.cos(gyaw), gy + 0.4 * np.sin(gyaw)), xytext=(gx, gy), arrowprops={"arrowstyle": "->", "color": "#2ca02c", "lw": 2})

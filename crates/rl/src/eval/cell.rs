@@ -221,7 +221,7 @@ impl CellCtx<'_> {
             }
         };
         for i in (0..n).filter(|&i| share[i] > 0 && recorded(offset[i])) {
-            send(Event::start(&envs[i], offset[i]));
+            send(Event::start(&envs[i], &sh, offset[i]));
         }
 
         let mut results: Vec<Option<EpisodeStats>> = vec![None; eval.episodes];
@@ -286,7 +286,7 @@ impl CellCtx<'_> {
                 let env = &mut envs[i];
                 let Some(stats) = env.finished.take() else {
                     if recorded(g) {
-                        let frame = Box::new(Frame::capture(env, ep_steps[i], outs[i].reward));
+                        let frame = Box::new(Frame::capture(env, &sh, ep_steps[i], outs[i].reward));
                         send(Event::Step { episode: g, frame });
                     }
                     still.push(i);
@@ -319,7 +319,7 @@ impl CellCtx<'_> {
                 on_episode();
                 if done[i] < share[i] {
                     if recorded(g + 1) {
-                        send(Event::start(env, g + 1));
+                        send(Event::start(env, &sh, g + 1));
                     }
                     still.push(i);
                 }

@@ -109,7 +109,7 @@ impl ExternalCell {
         for i in 0..self.num_envs() {
             let g = self.episode_index(i);
             if self.remaining(i) > 0 && r.wants(g) {
-                r.send(Event::start(&self.setup.envs[i], g));
+                r.send(Event::start(&self.setup.envs[i], &self.setup.sh, g));
             }
         }
         self.recorder = Some(r);
@@ -219,7 +219,7 @@ impl ExternalCell {
         self.ep_steps[i] += 1;
         let Some(stats) = env.finished.take() else {
             if let (Some(r), Some(b)) = (self.recorder.as_ref().filter(|_| recorded), bodies) {
-                let frame = Frame::with_bodies(env, *b, self.ep_steps[i], out.reward);
+                let frame = Frame::with_bodies(env, sh, *b, self.ep_steps[i], out.reward);
                 r.send(Event::Step {
                     episode: g,
                     frame: Box::new(frame),
@@ -253,7 +253,7 @@ impl ExternalCell {
             && self.remaining(i) > 0
             && r.wants(g + 1)
         {
-            r.send(Event::start(&self.setup.envs[i], g + 1));
+            r.send(Event::start(&self.setup.envs[i], &self.setup.sh, g + 1));
         }
         Ok((out, Some(stats)))
     }

@@ -27,6 +27,9 @@ pub const SCENE_TOPIC: &str = "/scene";
 pub const GOAL_TOPIC: &str = "/goal";
 /// Topic of the centerline marker.
 pub const CENTERLINE_TOPIC: &str = "/centerline";
+/// Topic of the observed waypoint's marker (shown while the policy observes a centerline
+/// waypoint instead of the goal, `obs.goal_lookahead_m`).
+pub const WAYPOINT_TOPIC: &str = "/waypoint";
 /// Topic of the joint states.
 pub const JOINTS_TOPIC: &str = "/joint_states";
 /// Topic of the URDF (ROS 2 `std_msgs/msg/String`).
@@ -43,6 +46,7 @@ struct Channels {
     scene: u16,
     goal: u16,
     centerline: u16,
+    waypoint: u16,
     joints: u16,
     step: u16,
     robot_description: u16,
@@ -118,6 +122,7 @@ impl McapFile {
             scene: add_typed::<SceneUpdate>(&mut w, SCENE_TOPIC)?,
             goal: add_typed::<SceneUpdate>(&mut w, GOAL_TOPIC)?,
             centerline: add_typed::<SceneUpdate>(&mut w, CENTERLINE_TOPIC)?,
+            waypoint: add_typed::<SceneUpdate>(&mut w, WAYPOINT_TOPIC)?,
             joints: add_typed::<JointStates>(&mut w, JOINTS_TOPIC)?,
             step: w
                 .add_channel(step_schema, scalars::TOPIC, "json", &no_meta)
@@ -203,12 +208,17 @@ impl McapFile {
         )?;
         self.put(self.ch.goal, t0, &scene::goal(t0, terrain, *goal, tol))?;
         self.put(self.ch.centerline, t0, &scene::centerline(t0, terrain))?;
+        // The spawn clears a waypoint left by the episode before; later frames write it while
+        // one is observed and clear it once the goal is.
+        let mut shown = true;
+        self.waypoint(terrain, *goal, frame.shown_goal, &mut shown, t0)?;
         self.frame(*episode, slot, *goal, frame, t0)?;
         let mut last_ns = t0;
         for e in &events[1..] {
             match e {
                 Event::Step { frame, .. } => {
                     last_ns = t0 + frame.step as u64 * dt_ns;
+                    self.waypoint(terrain, *goal, frame.shown_goal, &mut shown, last_ns)?;
                     self.frame(*episode, slot, *goal, frame, last_ns)?;
                 }
                 Event::End {
@@ -242,6 +252,27 @@ impl McapFile {
         }
         self.cursor_ns = last_ns + EPISODE_GAP_NS;
         self.w.flush().map_err(|e| e.to_string())
+    }
+
+    /// `/waypoint` for a frame whose observation shows `seen`: the marker there when it is not
+    /// the goal, a deletion when it is and a marker is `shown`.
+    fn waypoint(
+        &mut self,
+        terrain: &stairdog_terrain::Terrain,
+        goal: Pose2,
+        seen: Pose2,
+        shown: &mut bool,
+        ns: u64,
+    ) -> Res {
+        if seen != goal {
+            *shown = true;
+            self.put(self.ch.waypoint, ns, &scene::waypoint(ns, terrain, seen))
+        } else if *shown {
+            *shown = false;
+            self.put(self.ch.waypoint, ns, &scene::no_waypoint(ns))
+        } else {
+            Ok(())
+        }
     }
 
     fn terms<'a>(&'a self, values: &[f32]) -> BTreeMap<&'a str, f32> {

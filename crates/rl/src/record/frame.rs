@@ -2,7 +2,7 @@
 //! evaluation loop hands it over and moves on.
 
 use crate::bank::TerrainSlot;
-use crate::env::Env;
+use crate::env::{Env, Shared};
 use crate::episode::EpisodeStats;
 use stairdog_sim::{NUM_BODIES, Pose};
 use stairdog_terrain::Pose2;
@@ -33,18 +33,27 @@ pub struct Frame {
     pub reward: f32,
     /// Weighted reward of each active term for the step (zeros at the spawn).
     pub terms: Vec<f32>,
+    /// The goal the policy observes in this state: the commanded goal, or with
+    /// `obs.goal_lookahead_m` the centerline waypoint ahead.
+    pub shown_goal: Pose2,
 }
 
 impl Frame {
     /// Copy the current state of `env`: `step` control steps into the episode, with the step's
     /// total `reward` (the per-term values come from the env).
-    pub fn capture(env: &Env, step: u32, reward: f32) -> Frame {
-        Frame::with_bodies(env, env.world().body_poses(), step, reward)
+    pub fn capture(env: &Env, sh: &Shared, step: u32, reward: f32) -> Frame {
+        Frame::with_bodies(env, sh, env.world().body_poses(), step, reward)
     }
 
     /// As [`Frame::capture`], with the body poses given (another simulator's robot, whose state
     /// the env holds through [`Env::step_external`]) instead of read from the env's world.
-    pub fn with_bodies(env: &Env, bodies: [Pose; NUM_BODIES], step: u32, reward: f32) -> Frame {
+    pub fn with_bodies(
+        env: &Env,
+        sh: &Shared,
+        bodies: [Pose; NUM_BODIES],
+        step: u32,
+        reward: f32,
+    ) -> Frame {
         let s = env.state();
         let terms = if step == 0 {
             vec![0.0; env.last_terms().len()]
@@ -63,6 +72,7 @@ impl Frame {
             feet_contact: s.contact.feet,
             reward,
             terms,
+            shown_goal: env.shown_goal(sh),
         }
     }
 }
@@ -116,12 +126,12 @@ impl std::fmt::Debug for Event {
 
 impl Event {
     /// The start of episode `episode` on `env`, just reset to its spawn (its own world).
-    pub fn start(env: &Env, episode: usize) -> Event {
+    pub fn start(env: &Env, sh: &Shared, episode: usize) -> Event {
         Event::Start {
             episode,
             slot: env.slot().clone(),
             goal: env.goal(),
-            frame: Box::new(Frame::capture(env, 0, 0.0)),
+            frame: Box::new(Frame::capture(env, sh, 0, 0.0)),
         }
     }
 

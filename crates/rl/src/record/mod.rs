@@ -10,8 +10,8 @@
 //!
 //! Channels (protobuf Foxglove schemas unless noted): `/tf` (`foxglove.FrameTransforms`:
 //! `world -> base`, then every URDF joint), `/scene` (`foxglove.SceneUpdate`: staircase mesh and
-//! the robot's collision primitives locked to their frames), `/goal`, `/centerline`
-//! (`foxglove.SceneUpdate` markers), `/joint_states` (`foxglove.JointStates`), `/eval/step`
+//! the robot's collision primitives locked to their frames), `/goal`, `/centerline`, `/waypoint`
+//! (`foxglove.SceneUpdate` markers; the waypoint while the policy observes one instead of the goal), `/joint_states` (`foxglove.JointStates`), `/eval/step`
 //! (JSON with a JSON Schema: reward terms, torques, power, distances, level, success) and
 //! `/robot_description` (the URDF as a ROS 2 `std_msgs/msg/String`, CDR).
 
@@ -24,6 +24,7 @@ pub mod tf_tree;
 
 pub use file::{
     CENTERLINE_TOPIC, GOAL_TOPIC, JOINTS_TOPIC, ROBOT_DESCRIPTION_TOPIC, SCENE_TOPIC, TF_TOPIC,
+    WAYPOINT_TOPIC,
 };
 pub use frame::{Event, Frame};
 

@@ -1,5 +1,6 @@
 //! The 3D scene of a recorded episode as Foxglove `SceneUpdate`s: the staircase mesh, the robot's
-//! collision primitives locked to their body frames, the goal and the centerline.
+//! collision primitives locked to their body frames, the goal, the centerline and the waypoint the
+//! policy observes instead of a far goal.
 
 use super::tf_tree::WORLD_FRAME;
 use foxglove::messages::{
@@ -193,6 +194,40 @@ pub fn goal(ns: u64, terrain: &Terrain, goal: Pose2, tolerance_m: f32) -> SceneU
         entities: vec![e],
     }
 }
+
+/// `/waypoint` while the policy observes a centerline waypoint instead of the goal
+/// (`obs.goal_lookahead_m`): an orange arrow along the waypoint's yaw, on the terrain.
+pub fn waypoint(ns: u64, terrain: &Terrain, at: Pose2) -> SceneUpdate {
+    let z = terrain.height_at(at.x, at.y) as f64;
+    let mut e = entity(ns, WORLD_FRAME, WAYPOINT_ID);
+    e.arrows.push(ArrowPrimitive {
+        pose: Some(pose([at.x as f64, at.y as f64, z + 0.05], yaw_quat(at.yaw))),
+        shaft_length: 0.25,
+        shaft_diameter: 0.025,
+        head_length: 0.10,
+        head_diameter: 0.07,
+        color: rgba(0.95, 0.55, 0.10, 1.0),
+    });
+    SceneUpdate {
+        deletions: vec![],
+        entities: vec![e],
+    }
+}
+
+/// `/waypoint` once the policy observes the goal itself: the waypoint marker removed.
+pub fn no_waypoint(ns: u64) -> SceneUpdate {
+    SceneUpdate {
+        deletions: vec![SceneEntityDeletion {
+            timestamp: Some(stamp(ns)),
+            r#type: scene_entity_deletion::Type::MatchingId as i32,
+            id: WAYPOINT_ID.into(),
+        }],
+        entities: vec![],
+    }
+}
+
+/// Entity id of the waypoint marker.
+const WAYPOINT_ID: &str = "waypoint";
 
 /// `/centerline`: the stair centerline as a line strip just above the treads.
 pub fn centerline(ns: u64, terrain: &Terrain) -> SceneUpdate {

@@ -3,6 +3,7 @@ dynamic), and the sidecar JSON / ONNX metadata describe it."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -35,7 +36,10 @@ def trained(tmp_path_factory, make_env):
 def torch_actor(cfg, run, make_env):
     """The training-time actor (rsl_rl CNNModel fed TensorDict groups), loaded from the run."""
     c = load_config(cfg)
-    trainer = Trainer(make_env(str(cfg), 4), c.ppo, c.runner, "cpu")
+    # The export is the float32 graph; on a CPU with native bfloat16, `encoder_bf16 = "auto"`
+    # would run the training actor's encoder in bfloat16 (actions ~1e-4 apart), so it is off here.
+    ppo = dataclasses.replace(c.ppo, encoder_bf16="off")
+    trainer = Trainer(make_env(str(cfg), 4), ppo, c.runner, "cpu")
     trainer.resume(*load_checkpoint(run))
     actor = trainer.alg.actor.eval()
     return actor

@@ -108,7 +108,11 @@ def one_iteration(reuse: bool) -> tuple[dict[str, torch.Tensor], int]:
     """A 4-step rollout and one update from seed 0; the weights after it and the reuse count."""
     env = RslEnvAdapter(FakeVecEnv(str(STAGE1), 8), device="cpu")
     torch.manual_seed(0)
-    alg = build_algorithm(env.get_observations(), env, PpoCfg(), num_steps_per_env=4, device="cpu", reuse_encoder=reuse)
+    # float32 on any CPU: with "auto", one with native bfloat16 would autocast the encoder, which
+    # needs the reusing encoder (the bfloat16 test below bounds that rounding on its own).
+    alg = build_algorithm(
+        env.get_observations(), env, PpoCfg(), num_steps_per_env=4, device="cpu", reuse_encoder=reuse, encoder_bf16=False
+    )
     rollout_and_update(alg, env, 4)
     weights = {f"actor.{k}": v for k, v in alg.actor.state_dict().items()}
     weights.update({f"critic.{k}": v for k, v in alg.critic.state_dict().items()})

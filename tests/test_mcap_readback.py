@@ -112,7 +112,7 @@ def test_a_lookahead_run_records_the_observed_waypoint_on_the_centerline_ahead(t
         # ... and nearer the base than the goal is
         bx, by, _ = base_at[round(t, 3)]
         assert np.hypot(x - bx, y - by) < np.hypot(gx - bx, gy - by), t
-    # the replay plot draws them (its one extra series)
+    # the replay plot takes an episode with waypoints (this checks it renders, not what it draws)
     from stairdog.analysis.replay import plot_episode
 
     png = plot_episode(ep, tmp_path / "ep.png")

@@ -630,7 +630,7 @@ impl Env {
         let inp = ObsInput {
             state: current(&self.external, &self.world),
             terrain: &self.slot.terrain,
-            goal: self.observed_goal(sh, self.base_s),
+            goal: self.shown_goal(sh),
             last_action: &self.last_action,
             default_q: &sh.default_q,
         };

@@ -4,12 +4,16 @@
 
 mod support;
 
+use stairdog_rl::bank::{TerrainBank, TerrainSlot};
+use stairdog_rl::episode::{EndReason, EpisodeStats};
 use stairdog_rl::eval::{CellCtx, CellOutcome, CellResult, EvalCfg};
 use stairdog_rl::policy::OnnxPolicy;
-use stairdog_sim::RobotModel;
-use stairdog_terrain::TerrainKind;
+use stairdog_rl::record::{Event, Frame, RecordMeta, Recorder};
+use stairdog_sim::{NUM_BODIES, Pose, RobotModel};
+use stairdog_terrain::{LevelSpec, Pose2, TerrainKind};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use support::*;
 
@@ -312,85 +316,86 @@ fn stopping_early_still_closes_a_readable_recording() {
     assert_eq!(topics["/robot_description"].2, 1);
 }
 
-#[test]
-fn recorder_writes_episodes_in_episode_order_whatever_order_they_finish_in() {
-    use stairdog_rl::bank::TerrainBank;
-    use stairdog_rl::episode::{EndReason, EpisodeStats};
-    use stairdog_rl::record::{Event, Frame, RecordMeta, Recorder};
-    use stairdog_sim::{NUM_BODIES, Pose};
-    use stairdog_terrain::{LevelSpec, Pose2};
-
-    let dir = tmpdir("eval-order");
-    let cfg = short_cfg(1.0);
-    let bank = TerrainBank::single(
-        &cfg,
-        TerrainKind::Straight,
-        LevelSpec::Test { level: 0 },
-        1,
-        1,
-    )
-    .unwrap();
-    let slot = bank.get(0, 0, 0).clone();
-    let path = dir.join("order.mcap");
+/// A recorder of `episodes` hand-made episodes on test level 1 of `kind` (4 cm), written to
+/// `path`, and the terrain slot they run on.
+fn synthetic_recorder(
+    path: &Path,
+    kind: TerrainKind,
+    episodes: usize,
+    term_names: Vec<&'static str>,
+) -> (Recorder, Arc<TerrainSlot>) {
+    let bank =
+        TerrainBank::single(&short_cfg(1.0), kind, LevelSpec::Test { level: 0 }, 1, 1).unwrap();
     let rec = Recorder::start(RecordMeta {
-        path: path.clone(),
-        terrain: TerrainKind::Straight,
+        path: path.to_path_buf(),
+        terrain: kind,
         level: 1,
         riser_m: 0.04,
         policy: "test".into(),
         seed: 0,
-        episodes: 2,
+        episodes,
         step_dt_s: 0.02,
         goal_pos_tolerance_m: 0.25,
         goal_yaw_tolerance_rad: 0.35,
-        term_names: vec!["a", "b"],
+        term_names,
         model: RobotModel::go2().unwrap(),
     })
     .unwrap();
-    let frame = |step: u32, x: f32| {
-        let mut bodies = [Pose::IDENTITY; NUM_BODIES];
-        bodies[0].translation = [x, 0.0, 0.3];
-        Box::new(Frame {
-            step,
-            bodies,
-            lin_vel_w: [0.0; 3],
-            q: [0.0; 12],
-            qd: [0.0; 12],
-            tau: [0.0; 12],
-            abs_power_w: 1.0,
-            power_w: 0.5,
-            feet_contact: [true; 4],
-            reward: 0.1,
-            terms: vec![0.0, 0.1],
-            shown_goal: Pose2 {
-                x: 1.0,
-                y: 0.0,
-                yaw: 0.0,
-            },
-        })
-    };
-    let stats = |episode: usize| {
-        Box::new(EpisodeStats {
-            kind_index: 0,
-            level: 0,
-            reason: EndReason::TimeOut,
-            fall: Default::default(),
-            success: false,
-            duration_s: 0.06,
-            mean_speed_mps: 0.0,
-            climb_rate_mps: 0.0,
-            pos_error_m: episode as f32,
-            heading_error_rad: 0.0,
-            mean_power_w: 1.0,
-            gait: Default::default(),
-            term_sums: vec![],
-        })
-    };
+    (rec, bank.get(0, 0, 0).clone())
+}
+
+/// A hand-made frame `step` steps in, the base at `x` on the world x axis, with the per-term
+/// rewards `terms` and the observed goal `shown_goal`.
+fn synthetic_frame(step: u32, x: f32, terms: Vec<f32>, shown_goal: Pose2) -> Box<Frame> {
+    let mut bodies = [Pose::IDENTITY; NUM_BODIES];
+    bodies[0].translation = [x, 0.0, 0.3];
+    Box::new(Frame {
+        step,
+        bodies,
+        lin_vel_w: [0.0; 3],
+        q: [0.0; 12],
+        qd: [0.0; 12],
+        tau: [0.0; 12],
+        abs_power_w: 1.0,
+        power_w: 0.5,
+        feet_contact: [true; 4],
+        reward: 0.1,
+        terms,
+        shown_goal,
+    })
+}
+
+/// The statistics of a hand-made episode that timed out `pos_error_m` from its goal.
+fn timed_out(duration_s: f32, pos_error_m: f32) -> Box<EpisodeStats> {
+    Box::new(EpisodeStats {
+        kind_index: 0,
+        level: 0,
+        reason: EndReason::TimeOut,
+        fall: Default::default(),
+        success: false,
+        duration_s,
+        mean_speed_mps: 0.0,
+        climb_rate_mps: 0.0,
+        pos_error_m,
+        heading_error_rad: 0.0,
+        mean_power_w: 1.0,
+        gait: Default::default(),
+        term_sums: vec![],
+    })
+}
+
+#[test]
+fn recorder_writes_episodes_in_episode_order_whatever_order_they_finish_in() {
+    let dir = tmpdir("eval-order");
+    let path = dir.join("order.mcap");
+    let (rec, slot) = synthetic_recorder(&path, TerrainKind::Straight, 2, vec!["a", "b"]);
     let goal = Pose2 {
         x: 1.0,
         y: 0.0,
         yaw: 0.0,
     };
+    let frame = |step: u32, x: f32| synthetic_frame(step, x, vec![0.0, 0.1], goal);
+    let stats = |episode: usize| timed_out(0.06, episode as f32);
     // Episode 1 runs and ends before episode 0 does; an episode 2 is not recorded.
     for e in [1usize, 0] {
         rec.send(Event::Start {
@@ -455,38 +460,10 @@ fn recorder_writes_episodes_in_episode_order_whatever_order_they_finish_in() {
 fn the_waypoint_marker_follows_the_observed_waypoint_and_is_cleared_once_the_goal_is_observed() {
     use foxglove::messages::SceneUpdate;
     use prost::Message;
-    use stairdog_rl::bank::TerrainBank;
-    use stairdog_rl::episode::{EndReason, EpisodeStats};
-    use stairdog_rl::record::{Event, Frame, RecordMeta, Recorder, WAYPOINT_TOPIC};
-    use stairdog_sim::{NUM_BODIES, Pose};
-    use stairdog_terrain::{LevelSpec, Pose2};
+    use stairdog_rl::record::WAYPOINT_TOPIC;
     let dir = tmpdir("eval-waypoint");
-    let cfg = short_cfg(1.0);
-    let bank = TerrainBank::single(
-        &cfg,
-        TerrainKind::Spiral,
-        LevelSpec::Test { level: 0 },
-        1,
-        1,
-    )
-    .unwrap();
-    let slot = bank.get(0, 0, 0).clone();
     let path = dir.join("waypoint.mcap");
-    let rec = Recorder::start(RecordMeta {
-        path: path.clone(),
-        terrain: TerrainKind::Spiral,
-        level: 1,
-        riser_m: 0.04,
-        policy: "test".into(),
-        seed: 0,
-        episodes: 1,
-        step_dt_s: 0.02,
-        goal_pos_tolerance_m: 0.25,
-        goal_yaw_tolerance_rad: 0.35,
-        term_names: vec!["a"],
-        model: RobotModel::go2().unwrap(),
-    })
-    .unwrap();
+    let (rec, slot) = synthetic_recorder(&path, TerrainKind::Spiral, 1, vec!["a"]);
     let goal = Pose2 {
         x: 2.0,
         y: 1.0,
@@ -497,22 +474,7 @@ fn the_waypoint_marker_follows_the_observed_waypoint_and_is_cleared_once_the_goa
         y: 0.2,
         yaw: 0.1,
     };
-    let frame = |step: u32, shown_goal: Pose2| {
-        Box::new(Frame {
-            step,
-            bodies: [Pose::IDENTITY; NUM_BODIES],
-            lin_vel_w: [0.0; 3],
-            q: [0.0; 12],
-            qd: [0.0; 12],
-            tau: [0.0; 12],
-            abs_power_w: 1.0,
-            power_w: 0.5,
-            feet_contact: [true; 4],
-            reward: 0.1,
-            terms: vec![0.1],
-            shown_goal,
-        })
-    };
+    let frame = |step: u32, shown_goal: Pose2| synthetic_frame(step, 0.0, vec![0.1], shown_goal);
     // Spawn and step 1 observe waypoints, steps 2 and 3 the goal, step 4 a waypoint again.
     let shown = [near(0.5), near(0.7), goal, goal, near(0.9)];
     rec.send(Event::Start {
@@ -532,21 +494,7 @@ fn the_waypoint_marker_follows_the_observed_waypoint_and_is_cleared_once_the_goa
         steps: 5,
         reward: 0.0,
         terms: vec![0.0],
-        stats: Box::new(EpisodeStats {
-            kind_index: 0,
-            level: 0,
-            reason: EndReason::TimeOut,
-            fall: Default::default(),
-            success: false,
-            duration_s: 0.1,
-            mean_speed_mps: 0.0,
-            climb_rate_mps: 0.0,
-            pos_error_m: 1.0,
-            heading_error_rad: 0.0,
-            mean_power_w: 1.0,
-            gait: Default::default(),
-            term_sums: vec![],
-        }),
+        stats: timed_out(0.1, 1.0),
     });
     rec.finish().unwrap();
     let (_, messages) = read_mcap(&path);

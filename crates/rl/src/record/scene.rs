@@ -170,14 +170,12 @@ pub fn goal(ns: u64, terrain: &Terrain, goal: Pose2, tolerance_m: f32) -> SceneU
     let z = terrain.height_at(goal.x, goal.y) as f64;
     let (x, y) = (goal.x as f64, goal.y as f64);
     let mut e = entity(ns, WORLD_FRAME, "goal");
-    e.arrows.push(ArrowPrimitive {
-        pose: Some(pose([x, y, z + 0.05], yaw_quat(goal.yaw))),
-        shaft_length: 0.35,
-        shaft_diameter: 0.03,
-        head_length: 0.12,
-        head_diameter: 0.08,
-        color: rgba(0.10, 0.75, 0.25, 1.0),
-    });
+    e.arrows.push(arrow_above(
+        goal,
+        z,
+        [0.35, 0.03, 0.12, 0.08],
+        rgba(0.10, 0.75, 0.25, 1.0),
+    ));
     e.cylinders.push(CylinderPrimitive {
         pose: Some(pose([x, y, z + 0.005], [0.0, 0.0, 0.0, 1.0])),
         size: Some(v3([
@@ -195,19 +193,31 @@ pub fn goal(ns: u64, terrain: &Terrain, goal: Pose2, tolerance_m: f32) -> SceneU
     }
 }
 
+/// An arrow along `at`'s yaw, 5 cm above the terrain height `z` under it; `dims`: shaft length
+/// and diameter, head length and diameter (m).
+fn arrow_above(at: Pose2, z: f64, dims: [f64; 4], color: Option<Color>) -> ArrowPrimitive {
+    let [shaft_length, shaft_diameter, head_length, head_diameter] = dims;
+    ArrowPrimitive {
+        pose: Some(pose([at.x as f64, at.y as f64, z + 0.05], yaw_quat(at.yaw))),
+        shaft_length,
+        shaft_diameter,
+        head_length,
+        head_diameter,
+        color,
+    }
+}
+
 /// `/waypoint` while the policy observes a centerline waypoint instead of the goal
 /// (`obs.goal_lookahead_m`): an orange arrow along the waypoint's yaw, on the terrain.
 pub fn waypoint(ns: u64, terrain: &Terrain, at: Pose2) -> SceneUpdate {
     let z = terrain.height_at(at.x, at.y) as f64;
     let mut e = entity(ns, WORLD_FRAME, WAYPOINT_ID);
-    e.arrows.push(ArrowPrimitive {
-        pose: Some(pose([at.x as f64, at.y as f64, z + 0.05], yaw_quat(at.yaw))),
-        shaft_length: 0.25,
-        shaft_diameter: 0.025,
-        head_length: 0.10,
-        head_diameter: 0.07,
-        color: rgba(0.95, 0.55, 0.10, 1.0),
-    });
+    e.arrows.push(arrow_above(
+        at,
+        z,
+        [0.25, 0.025, 0.10, 0.07],
+        rgba(0.95, 0.55, 0.10, 1.0),
+    ));
     SceneUpdate {
         deletions: vec![],
         entities: vec![e],

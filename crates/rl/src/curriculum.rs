@@ -159,6 +159,41 @@ mod tests {
         );
     }
 
+    /// The long-run mean level of `episodes` episodes of equal length, each ending in `outcome(level)`.
+    fn mean_level(c: &CurriculumCfg, episodes: usize, outcome: impl Fn(usize) -> Outcome) -> f64 {
+        let mut r = ChaCha8Rng::seed_from_u64(5);
+        let mut level = c.initial_level(&mut r);
+        let mut sum = 0.0;
+        for _ in 0..episodes {
+            sum += level as f64;
+            level = c.next_level(level, outcome(level), &mut r);
+        }
+        sum / episodes as f64
+    }
+
+    #[test]
+    fn a_policy_that_never_misses_averages_level_six() {
+        // Re-entry at a random level caps the mean: from a uniform level r the climb visits
+        // r..=9, so the mean is sum_l l (l + 1) / sum_l (l + 1) = 330 / 55 = 6.0 of 0..=9.
+        let c = CurriculumCfg {
+            demote_on_failure: false,
+            demote_below_progress: 0.5,
+            ..CurriculumCfg::default()
+        };
+        let perfect = mean_level(&c, 200_000, |_| WIN);
+        assert!((perfect - 6.0).abs() < 0.05, "perfect policy's mean level {perfect}");
+        // A policy that walks most of the way on the last level but never reaches its goal stays
+        // there: it averages higher than the perfect one.
+        let stuck = mean_level(&c, 200_000, |l| if l == 9 { LOSE_LATE } else { WIN });
+        assert!(stuck > 8.9, "stuck-at-the-top policy's mean level {stuck}");
+    }
+
+    const LOSE_LATE: Outcome = Outcome {
+        success: false,
+        fell: false,
+        progress: 0.8,
+    };
+
     #[test]
     fn initial_levels_stay_below_the_cap() {
         let c = CurriculumCfg::default();

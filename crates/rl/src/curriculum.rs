@@ -181,7 +181,10 @@ mod tests {
             ..CurriculumCfg::default()
         };
         let perfect = mean_level(&c, 200_000, |_| WIN);
-        assert!((perfect - 6.0).abs() < 0.05, "perfect policy's mean level {perfect}");
+        assert!(
+            (perfect - 6.0).abs() < 0.05,
+            "perfect policy's mean level {perfect}"
+        );
         // A policy that walks most of the way on the last level but never reaches its goal stays
         // there: it averages higher than the perfect one.
         let stuck = mean_level(&c, 200_000, |l| if l == 9 { LOSE_LATE } else { WIN });

@@ -105,6 +105,21 @@ mod tests {
         fell: true,
         progress: 0.9,
     };
+    /// A miss that walked most of the way: under the half-way rule it keeps its level.
+    const LOSE_LATE: Outcome = Outcome {
+        success: false,
+        fell: false,
+        progress: 0.8,
+    };
+
+    /// The shipped configs' rule (Rudin et al.): a miss demotes only below half the way.
+    fn half_way_rule() -> CurriculumCfg {
+        CurriculumCfg {
+            demote_on_failure: false,
+            demote_below_progress: 0.5,
+            ..CurriculumCfg::default()
+        }
+    }
 
     #[test]
     fn success_promotes_failure_demotes() {
@@ -123,11 +138,7 @@ mod tests {
 
     #[test]
     fn with_a_progress_bar_only_misses_short_of_it_demote() {
-        let c = CurriculumCfg {
-            demote_on_failure: false,
-            demote_below_progress: 0.5,
-            ..CurriculumCfg::default()
-        };
+        let c = half_way_rule();
         let mut r = ChaCha8Rng::seed_from_u64(4);
         let miss = |progress| Outcome {
             success: false,
@@ -175,11 +186,7 @@ mod tests {
     fn a_policy_that_never_misses_averages_level_six() {
         // Re-entry at a random level caps the mean: from a uniform level r the climb visits
         // r..=9, so the mean is sum_l l (l + 1) / sum_l (l + 1) = 330 / 55 = 6.0 of 0..=9.
-        let c = CurriculumCfg {
-            demote_on_failure: false,
-            demote_below_progress: 0.5,
-            ..CurriculumCfg::default()
-        };
+        let c = half_way_rule();
         let perfect = mean_level(&c, 200_000, |_| WIN);
         assert!(
             (perfect - 6.0).abs() < 0.05,
@@ -190,12 +197,6 @@ mod tests {
         let stuck = mean_level(&c, 200_000, |l| if l == 9 { LOSE_LATE } else { WIN });
         assert!(stuck > 8.9, "stuck-at-the-top policy's mean level {stuck}");
     }
-
-    const LOSE_LATE: Outcome = Outcome {
-        success: false,
-        fell: false,
-        progress: 0.8,
-    };
 
     #[test]
     fn initial_levels_stay_below_the_cap() {

@@ -36,10 +36,11 @@ def test_windows_weight_by_episodes_skip_unlogged_causes_and_mark_missing_rows(t
     ])
     assert _tool().main([str(a), str(b), "--window", "2", "--upto", "3"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert lines[0] == "| iterations | env steps, M | a: level / goal / fall / tilt / wall | b: level / goal / fall / tilt / wall |"
-    # Goals 1 of 4 episodes, falls 3 of 4, tilt 3 of the 3 episodes whose cause was logged.
-    assert lines[2] == "| 0-1 | 2.00 | 1.50 / 0.25 / 0.75 / 1.00 / 0.00 | 1.00 / 0.50 / 0.50 / 0.50 / 0.00 |"
-    assert lines[3] == "| 2-2 | 3.00 | 3.00 / 0.50 / 0.50 / 0.00 / 0.50 | - |"
+    assert lines[0] == "| iterations | env steps, M | a: level / goal / fall / tilt / wall / fall0-4 | b: level / goal / fall / tilt / wall / fall0-4 |"
+    # Goals 1 of 4 episodes, falls 3 of 4, tilt 3 of the 3 episodes whose cause was logged; no
+    # per-level columns, so no level 0-4 fall fraction.
+    assert lines[2] == "| 0-1 | 2.00 | 1.50 / 0.25 / 0.75 / 1.00 / 0.00 / nan | 1.00 / 0.50 / 0.50 / 0.50 / 0.00 / nan |"
+    assert lines[3] == "| 2-2 | 3.00 | 3.00 / 0.50 / 0.50 / 0.00 / 0.50 / nan | - |"
 
 
 def test_distance_averages_each_arms_gap_to_the_first_over_shared_windows(tmp_path, capsys):
@@ -52,7 +53,28 @@ def test_distance_averages_each_arms_gap_to_the_first_over_shared_windows(tmp_pa
     c = _write(tmp_path / "c" / "metrics.csv", rows([1.0, 2.0, 5.0]))
     assert _tool().main([str(a), str(b), str(c), "--window", "1", "--upto", "3", "--distance"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    table = lines[lines.index("| arm | level | goal | fall | tilt | wall |"):]
+    table = lines[lines.index("| arm | level | goal | fall | tilt | wall | fall0-4 |"):]
     # b: (0.5 + 1.0) / 2 windows it shares with a; c: (0 + 0 + 2) / 3. Equal goal and fall rates.
-    assert table[2] == "| b | 0.750 | 0.000 | 0.000 | 0.000 | 0.000 |"
-    assert table[3] == "| c | 0.667 | 0.000 | 0.000 | 0.000 | 0.000 |"
+    assert table[2] == "| b | 0.750 | 0.000 | 0.000 | 0.000 | 0.000 | nan |"
+    assert table[3] == "| c | 0.667 | 0.000 | 0.000 | 0.000 | 0.000 | nan |"
+
+
+def test_low_level_falls_count_only_episodes_ended_on_levels_zero_to_four(tmp_path, capsys):
+    # Two iterations. Level 0: 10 then 30 episodes, falls 0.1 then 0.0 (1 fall); level 4: 10
+    # episodes, falls 0.3 (3); level 5: 20 episodes, all falls (not counted); levels 1-3 and
+    # 6-9 end no episodes (their rates NaN). Falls on levels 0-4: 4 of 50.
+    levels = [f"curriculum/{w}_level_{k}" for w in ("ended", "fall") for k in range(10)]
+    cols = COLS + levels
+
+    def row(it, ended, falls):
+        e = [str(ended.get(k, 0)) for k in range(10)]
+        f = [str(falls[k]) if k in falls else "nan" for k in range(10)]
+        return [str(it), str((it + 1) * 1000), "40", "0.5", "0.5", "0.0", "0.0", "3.0"] + e + f
+
+    path = tmp_path / "a" / "metrics.csv"
+    path.parent.mkdir(parents=True)
+    rows = [row(0, {0: 10, 5: 20}, {0: 0.1, 5: 1.0}), row(1, {0: 30, 4: 10}, {0: 0.0, 4: 0.3})]
+    path.write_text("\n".join([",".join(cols)] + [",".join(r) for r in rows]) + "\n")
+    assert _tool().main([str(path), "--window", "2"]) == 0
+    line = capsys.readouterr().out.splitlines()[2]
+    assert line.endswith(" / 0.08 |"), line

@@ -5,7 +5,9 @@
 Prints a Markdown table: per window of iterations and per arm, the mean curriculum level, and
 the goal, fall, tilt-fall and wall-touching-fall fractions of the episodes that ended in the
 window (`stairdog.metrics.merge_rows`: weighted by the episodes each iteration ended; rows logged
-before a column existed count for none of it). Arms must share the batch (env steps per
+before a column existed count for none of it), and `fall0-4`, the fall fraction of the episodes
+that ended on curriculum levels 0-4 (issue 16's stage-1 measure, from the per-level columns;
+NaN where a run logged none). Arms must share the batch (env steps per
 iteration); a window where an arm has no rows yet shows `-`. With `--distance`, a second table
 gives for every arm after the first the mean over the windows both have of |arm - first arm|, per
 column: with the first two arms two seeds of one setting, the second row is the seed-to-seed
@@ -29,6 +31,8 @@ COLUMNS = {
     "tilt": "episode/fall_tilt",
     "wall": "episode/fall_wall",
 }
+LOW_LEVELS = range(5)  # the levels of the `fall0-4` column
+NAMES = [*COLUMNS, "fall0-4"]
 
 
 def load(path: Path) -> list[dict[str, float]]:
@@ -37,17 +41,27 @@ def load(path: Path) -> list[dict[str, float]]:
         return [{k: float(v) if v else math.nan for k, v in r.items()} for r in csv.DictReader(f)]
 
 
+def low_level_falls(merged: dict[str, float]) -> float:
+    """Falls over episodes ended on levels 0-4 of one merged row; NaN without such episodes."""
+    ended = [float(merged.get(f"curriculum/ended_level_{k}", 0.0) or 0.0) for k in LOW_LEVELS]
+    falls = [float(merged.get(f"curriculum/fall_level_{k}", math.nan)) for k in LOW_LEVELS]
+    pairs = [(n, f) for n, f in zip(ended, falls) if n > 0 and math.isfinite(f)]
+    total = sum(n for n, _ in pairs)
+    return sum(n * f for n, f in pairs) / total if total > 0 else math.nan
+
+
 def window_values(rows: list[dict[str, float]], lo: int, hi: int) -> list[float] | None:
-    """One arm's level / goal / fall / tilt / wall for iterations [lo, hi); None without rows."""
+    """One arm's level / goal / fall / tilt / wall / fall0-4 for iterations [lo, hi); None
+    without rows."""
     sel = [r for r in rows if lo <= r["iteration"] < hi]
     if not sel:
         return None
     m = merge_rows(sel)
-    return [float(m.get(col, math.nan)) for col in COLUMNS.values()]
+    return [float(m.get(col, math.nan)) for col in COLUMNS.values()] + [low_level_falls(m)]
 
 
 def window_cell(rows: list[dict[str, float]], lo: int, hi: int) -> str:
-    """One arm's cell for iterations [lo, hi): level / goal / fall / tilt / wall, or `-`."""
+    """One arm's cell for iterations [lo, hi): level / goal / fall / tilt / wall / fall0-4, or `-`."""
     vals = window_values(rows, lo, hi)
     return "-" if vals is None else " / ".join(f"{v:.2f}" for v in vals)
 
@@ -58,7 +72,7 @@ def distances(arms: list[list[dict[str, float]]], windows: list[tuple[int, int]]
     first = [window_values(arms[0], lo, hi) for lo, hi in windows]
     out = []
     for rows in arms[1:]:
-        diffs: list[list[float]] = [[] for _ in COLUMNS]
+        diffs: list[list[float]] = [[] for _ in NAMES]
         for f, (lo, hi) in zip(first, windows):
             v = window_values(rows, lo, hi)
             if f is None or v is None:
@@ -88,7 +102,7 @@ def main(argv: list[str] | None = None) -> int:
             ap.error(f"{p} has no rows")
         arms.append(rows)
     upto = args.upto if args.upto is not None else int(min(r[-1]["iteration"] for r in arms)) + 1
-    head = " / ".join(COLUMNS)
+    head = " / ".join(NAMES)
     print("| iterations | env steps, M | " + " | ".join(f"{p.parent.name}: {head}" for p in args.metrics) + " |")
     print("|---|---:|" + "---|" * len(arms))
     windows = [(lo, min(lo + args.window, upto)) for lo in range(0, upto, args.window)]
@@ -98,8 +112,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"| {lo}-{hi - 1} | {steps} | " + " | ".join(window_cell(rows, lo, hi) for rows in arms) + " |")
     if args.distance and len(arms) > 1:
         print(f"\nMean over the windows of |arm - {args.metrics[0].parent.name}|:\n")
-        print("| arm | " + " | ".join(COLUMNS) + " |")
-        print("|---|" + "---:|" * len(COLUMNS))
+        print("| arm | " + " | ".join(NAMES) + " |")
+        print("|---|" + "---:|" * len(NAMES))
         for p, d in zip(args.metrics[1:], distances(arms, windows)):
             print(f"| {p.parent.name} | " + " | ".join(f"{x:.3f}" for x in d) + " |")
     return 0

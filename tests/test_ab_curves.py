@@ -5,6 +5,8 @@ from __future__ import annotations
 import importlib.util
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parents[1]
 COLS = ["iteration", "env_steps", "episode/count", "episode/success", "episode/fall",
         "episode/fall_tilt", "episode/fall_wall", "curriculum/mean_level"]
@@ -78,3 +80,28 @@ def test_low_level_falls_count_only_episodes_ended_on_levels_zero_to_four(tmp_pa
     assert _tool().main([str(path), "--window", "2"]) == 0
     line = capsys.readouterr().out.splitlines()[2]
     assert line.endswith(" / 0.08 |"), line
+
+
+def test_env_step_windows_compare_arms_of_unequal_batch_from_the_branch(tmp_path, capsys):
+    # Both arms share iterations 0-1 (2000 env steps), then a makes 1000 env steps an iteration,
+    # b 4000. Two windows from the branch at iteration 1: (2000, 6000] and (6000, 10000] env steps
+    # (b's last row, 10000, is the shortest end). a's iterations 2-5 fall in the first, 6-9 in the
+    # second; b's 2 in the first, 3 in the second. Rows up to the branch are dropped.
+    def rows(steps, levels):
+        return [[str(i), str(s), "2", "0.5", "0.5", "0.0", "0.0", str(lv)] for i, (s, lv) in enumerate(zip(steps, levels))]
+
+    a = _write(tmp_path / "a" / "metrics.csv", rows([1000 * (i + 1) for i in range(11)], [9.0, 9.0] + [1.0] * 4 + [3.0] * 5))
+    b = _write(tmp_path / "b" / "metrics.csv", rows([1000, 2000, 6000, 10000], [9.0, 9.0, 2.0, 4.0]))
+    assert _tool().main([str(a), str(b), "--since", "1", "--steps-windows", "2"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("| env steps, M | last iteration per arm | a: level")
+    assert lines[2].startswith("| 0.00-0.01 | 5 / 2 | 1.00 / ") and "| 2.00 / " in lines[2]
+    assert lines[3].startswith("| 0.01-0.01 | 9 / 3 | 3.00 / ") and "| 4.00 / " in lines[3]
+
+
+def test_env_step_windows_need_a_row_at_the_branch(tmp_path, capsys):
+    a = _write(tmp_path / "a" / "metrics.csv", [["0", "1000", "1", "1.0", "0.0", "0.0", "0.0", "1.0"]])
+    with pytest.raises(SystemExit) as e:
+        _tool().main([str(a), "--since", "7", "--steps-windows", "2"])
+    assert e.value.code == 2
+    assert "no row at iteration 7" in capsys.readouterr().err
